@@ -1,0 +1,28 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>pm_joint_ros</name>
+  <version>0.1.0</version>
+  <description>
+    Software-in-the-loop simulation of a pneumatic-muscle joint with an unknown nonsymmetric
+    actuator dead-zone, under the adaptive neural-network control law of Tian, Zhang, Zhou and
+    Chen: plant-simulator and controller nodes, an entry script, an offline study.
+  </description>
+  <maintainer email="pm-joint-ros@example.org">pm_joint_ros developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,237 @@
+"""The adaptive NN control law of Sec. III and its baselines (SPEC §4).
+
+    r    = k e1 + e2                                        (7)
+    Y_d  = -theta_d'' + k (y2 - theta_d')                   (8)
+    u    = u_dc - u_dl + u_dr                               (10)
+    u_dc = -g_hat - Y_d - K_r r                             (13)
+    g_hat = V_a^T Psi(W_a^T Y1),  Y1 = [y1, y2, 1]          NN1, (14)
+    u_dl  = V_b^T Psi(W_b^T Y2),  Y2 = [u_dc, r/alpha, xi, ||W_b|| + ||V_b||, 1]   NN2, (16)-(18)
+    u_dr  = -zeta p tanh(r p / alpha)                       (22), (23)
+
+The weight laws are integrated with forward Euler over one control period.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from enum import Enum
+from typing import Dict, NamedTuple, Optional
+
+import numpy as np
+
+from .deadzone import DeadZone
+from .network import sigmoid
+from .reference import ReferenceSample
+
+
+class Law(str, Enum):
+    """Which control law runs: the paper's, or one of its ablations."""
+
+    ADAPTIVE_NN = 'adaptive_nn'
+    PD = 'pd'
+    NN_NO_COMPENSATOR = 'nn_no_compensator'
+
+
+@dataclass(frozen=True)
+class Gains:
+    """Gains and learning rates; every one may change while the controller runs."""
+
+    k: float = 8.0                  # k of (7): r = k e1 + e2
+    feedback_gain: float = 10.0     # K_r of (13) (printed K_v in Sec. IV)
+    rate_va: float = 0.9            # gamma_Va of (14)
+    rate_vb: float = 0.9            # gamma_Vb of (17)
+    rate_wb: float = 0.3            # gamma_Wb of (18)
+    rate_zeta: float = 0.1          # gamma_zeta of (23)
+    leak_va: float = 0.005          # I_Va of (14)
+    leak_vb: float = 0.005          # I_Vb of (17); the paper prints -0.005
+    leak_wb: float = 0.005          # I_Wb of (18); the paper prints -0.005
+    leak_zeta: float = 0.05         # I_zeta of (23)
+    alpha: float = 0.1              # alpha of (22) and Y2; the paper has 0.01
+    xi: float = 0.01                # xi, the constant input of Y2
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            if not math.isfinite(getattr(self, f.name)):
+                raise ValueError(f'{f.name} = {getattr(self, f.name)} must be finite')
+        if self.alpha <= 0.0:
+            raise ValueError(f'alpha = {self.alpha} must be > 0')
+
+
+PRESETS: Dict[str, Gains] = {
+    # Sec. IV exactly, negative leakages included: not stable at 1 kHz (SPEC §4).
+    'paper': Gains(alpha=0.01, leak_vb=-0.005, leak_wb=-0.005),
+    # alpha = 0.1 and positive leakages: stable and smooth from 500 Hz up.
+    'default': Gains(),
+}
+
+
+@dataclass(frozen=True)
+class NetworkStructure:
+    """Sizes and initialization of NN1 and NN2; fixed for the life of a controller."""
+
+    hidden_dynamics: int = 11           # n, hidden units of NN1 (3-n-1)
+    hidden_compensator: int = 21        # m, hidden units of NN2 (5-m-1)
+    initialization: str = 'constant'    # 'constant' (the paper) or 'random' (seeded)
+    initial_output_weight: float = -0.1  # every V entry; the paper's -0.1
+    initial_input_weight: float = 0.1    # every W entry ('constant'), or the half-width ('random')
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.hidden_dynamics < 1 or self.hidden_compensator < 1:
+            raise ValueError('hidden_dynamics and hidden_compensator must be >= 1')
+        if self.initialization not in ('constant', 'random'):
+            raise ValueError(f"initialization = {self.initialization!r} must be 'constant' "
+                             "or 'random'")
+
+    def initial_weights(self) -> Dict[str, np.ndarray]:
+        """W_a (3 x n), V_a (n+1), W_b (5 x m), V_b (m+1) as set at t = 0."""
+        n, m = self.hidden_dynamics, self.hidden_compensator
+        if self.initialization == 'constant':
+            w_a = np.full((3, n), self.initial_input_weight)
+            w_b = np.full((5, m), self.initial_input_weight)
+        else:
+            rng = np.random.default_rng(self.seed)
+            half_width = abs(self.initial_input_weight)
+            w_a = rng.uniform(-half_width, half_width, (3, n))
+            w_b = rng.uniform(-half_width, half_width, (5, m))
+        return {'W_a': w_a, 'V_a': np.full(n + 1, self.initial_output_weight),
+                'W_b': w_b, 'V_b': np.full(m + 1, self.initial_output_weight)}
+
+
+class ControlOutput(NamedTuple):
+    """One control step: the command and the terms that make it up."""
+
+    u: float
+    e1: float
+    e2: float
+    r: float
+    u_dc: float
+    u_dl: float
+    u_dr: float
+    g_hat: float
+
+
+class AdaptiveController:
+    """The control law of Sec. III (or an ablation), with its adaptive state."""
+
+    def __init__(self, gains: Gains = PRESETS['default'],
+                 structure: NetworkStructure = NetworkStructure(),
+                 law: Law = Law.ADAPTIVE_NN) -> None:
+        self.gains = gains
+        self.structure = structure
+        self.law = Law(law)
+        self.reset()
+
+    def reset(self) -> None:
+        """Put every adaptive weight and zeta back to its initial value."""
+        weights = self.structure.initial_weights()
+        self.w_a: np.ndarray = weights['W_a']
+        self.v_a: np.ndarray = weights['V_a']
+        self.w_b: np.ndarray = weights['W_b']
+        self.v_b: np.ndarray = weights['V_b']
+        self.zeta = 0.0
+        n, m = self.structure.hidden_dynamics, self.structure.hidden_compensator
+        self._psi_a = np.ones(n + 1)
+        self._psi_b = np.ones(m + 1)
+        self._y1 = np.ones(3)
+        self._y2 = np.ones(5)
+
+    @property
+    def adapts(self) -> bool:
+        return self.law is not Law.PD
+
+    @property
+    def compensates(self) -> bool:
+        return self.law is Law.ADAPTIVE_NN
+
+    def norms(self) -> Dict[str, Optional[float]]:
+        """||V_a||, ||V_b||, ||W_b|| (Frobenius) and zeta; None for a law without them."""
+        if not self.adapts:
+            return {'norm_Va': None, 'norm_Vb': None, 'norm_Wb': None, 'zeta': None}
+        return {'norm_Va': float(np.linalg.norm(self.v_a)),
+                'norm_Vb': float(np.linalg.norm(self.v_b)),
+                'norm_Wb': float(np.linalg.norm(self.w_b)), 'zeta': float(self.zeta)}
+
+    def weights_finite(self) -> bool:
+        return bool(np.isfinite(self.v_a).all() and np.isfinite(self.v_b).all()
+                    and np.isfinite(self.w_b).all() and math.isfinite(self.zeta))
+
+    def step(self, y1: float, y2: float, ref: ReferenceSample, dt: float) -> ControlOutput:
+        """Compute u from the state sampled now, then advance the weight laws by dt."""
+        g = self.gains
+        e1 = y1 - ref.position
+        e2 = y2 - ref.velocity
+        r = g.k * e1 + e2                                                   # (7)
+        y_d = -ref.acceleration + g.k * e2                                  # (8)
+        if not self.adapts:
+            u = -y_d - g.feedback_gain * r
+            return ControlOutput(u, e1, e2, r, u, 0.0, 0.0, 0.0)
+
+        # NN1: g_hat = V_a^T Psi(W_a^T Y1)
+        y_in1 = self._y1
+        y_in1[0] = y1
+        y_in1[1] = y2
+        psi_a = self._psi_a
+        psi_a[:-1] = sigmoid(np.dot(y_in1, self.w_a))
+        g_hat = float(np.dot(self.v_a, psi_a))
+        u_dc = -g_hat - y_d - g.feedback_gain * r                           # (13)
+
+        # NN2 input and output
+        v_b, w_b = self.v_b, self.w_b
+        norm_wb = math.sqrt(float(np.vdot(w_b, w_b)))
+        norm_vb = math.sqrt(float(np.dot(v_b, v_b)))
+        y_in2 = self._y2
+        y_in2[0] = u_dc
+        y_in2[1] = r / g.alpha
+        y_in2[2] = g.xi
+        y_in2[3] = norm_wb + norm_vb
+        z_b = np.dot(y_in2, w_b)
+        s_b = sigmoid(z_b)
+        psi_b = self._psi_b
+        psi_b[:-1] = s_b
+        u_dl = float(np.dot(v_b, psi_b)) if self.compensates else 0.0      # (16)
+
+        # robust term
+        norm_y2 = math.sqrt(float(np.dot(y_in2, y_in2)))
+        p = 1.0 + norm_y2 + norm_wb * norm_y2 + norm_vb * norm_y2         # (20)
+        th = math.tanh(r * p / g.alpha)
+        u_dr = -self.zeta * p * th                                          # (22)
+        u = u_dc - u_dl + u_dr                                              # (10)
+
+        # weight laws, forward Euler over dt: w += dt gamma (r (...) - I w), written as
+        # w (1 - dt gamma I) + dt gamma r (...) to spend fewer array operations
+        self.v_a *= 1.0 - dt * g.rate_va * g.leak_va                       # (14)
+        self.v_a += (dt * g.rate_va * r) * psi_a
+        if self.compensates:
+            ds = s_b * (1.0 - s_b)                  # Psi_b' = [diag(ds); 0]
+            grad_wb = np.outer(y_in2, v_b[:-1] * ds)   # Y2 V_b^T Psi_b', from V_b before (17)
+            step_vb = dt * g.rate_vb * r
+            v_b *= 1.0 - dt * g.rate_vb * g.leak_vb                        # (17)
+            v_b += step_vb * psi_b
+            v_b[:-1] -= step_vb * (ds * z_b)        # - Psi_b' W_b^T Y2
+            w_b *= 1.0 - dt * g.rate_wb * g.leak_wb                        # (18)
+            w_b += (dt * g.rate_wb * r) * grad_wb
+        self.zeta += dt * g.rate_zeta * (r * p * th - g.leak_zeta * self.zeta)  # (23)
+        return ControlOutput(u, e1, e2, r, u_dc, u_dl, u_dr, g_hat)
+
+
+class OracleInverse:
+    """``nn_no_compensator`` followed by the exact inverse of the true dead-zone (SPEC §4).
+
+    An upper bound on what any compensator can give, not a competitor: it reads the
+    plant's secret.
+    """
+
+    def __init__(self, controller: AdaptiveController, deadzone: DeadZone) -> None:
+        if controller.law is not Law.NN_NO_COMPENSATOR:
+            raise ValueError('the oracle wraps the nn_no_compensator law')
+        self.controller = controller
+        self.deadzone = deadzone
+
+    def norms(self) -> Dict[str, Optional[float]]:
+        return self.controller.norms()
+
+    def step(self, y1: float, y2: float, ref: ReferenceSample, dt: float) -> ControlOutput:
+        out = self.controller.step(y1, y2, ref, dt)
+        u = self.deadzone.inverse(out.u)
+        return out._replace(u=u, u_dl=out.u - u)

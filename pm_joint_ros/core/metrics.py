@@ -1,0 +1,61 @@
+"""Run metrics of SPEC §5, with the same keys wherever metrics are written."""
+from __future__ import annotations
+
+import math
+from typing import Dict, Optional, Sequence
+
+import numpy as np
+
+STEADY_STATE_START = 5.0   # s: the steady-state window is t >= 5 s
+
+METRIC_KEYS = ('rms_e1', 'rms_e1_ss', 'max_e1_ss', 't_settle_005', 't_settle_001',
+               'rms_u', 'max_u', 'rms_v', 'max_v', 'tv_u_ss',
+               'norm_Va', 'norm_Vb', 'norm_Wb', 'zeta', 'diverged', 'diverged_at')
+
+
+def _rms(x: np.ndarray) -> Optional[float]:
+    return float(np.sqrt(np.mean(x * x))) if x.size else None
+
+
+def _max_abs(x: np.ndarray) -> Optional[float]:
+    return float(np.max(np.abs(x))) if x.size else None
+
+
+def settling_time(t: np.ndarray, e1: np.ndarray, band: float) -> Optional[float]:
+    """The time after which |e1| stays below ``band`` to the end; None if it never does."""
+    outside = np.nonzero(np.abs(e1) >= band)[0]
+    if outside.size == 0:
+        return float(t[0]) if t.size else None
+    last = outside[-1]
+    return float(t[last + 1]) if last + 1 < t.size else None
+
+
+def total_variation_rate(t: np.ndarray, u: np.ndarray) -> Optional[float]:
+    """sum |u_{k+1} - u_k| per second: how much the command chatters."""
+    if t.size < 2 or t[-1] <= t[0]:
+        return None
+    return float(np.sum(np.abs(np.diff(u))) / (t[-1] - t[0]))
+
+
+def compute_metrics(t: Sequence[float], e1: Sequence[float], u: Sequence[float],
+                    v: Sequence[float], norms: Optional[Dict[str, Optional[float]]] = None,
+                    diverged_at: Optional[float] = None) -> Dict[str, object]:
+    """Metrics of one run from its samples at the control instants.
+
+    For a diverged run the samples are those before divergence, all finite.
+    """
+    t, e1, u, v = (np.asarray(a, dtype=float) for a in (t, e1, u, v))
+    ss = t >= STEADY_STATE_START
+    metrics: Dict[str, object] = {
+        'rms_e1': _rms(e1), 'rms_e1_ss': _rms(e1[ss]), 'max_e1_ss': _max_abs(e1[ss]),
+        't_settle_005': settling_time(t, e1, 0.05), 't_settle_001': settling_time(t, e1, 0.01),
+        'rms_u': _rms(u), 'max_u': _max_abs(u), 'rms_v': _rms(v), 'max_v': _max_abs(v),
+        'tv_u_ss': total_variation_rate(t[ss], u[ss]),
+    }
+    norms = norms or {}
+    for key in ('norm_Va', 'norm_Vb', 'norm_Wb', 'zeta'):
+        value = norms.get(key)
+        metrics[key] = value if value is not None and math.isfinite(value) else None
+    metrics['diverged'] = diverged_at is not None
+    metrics['diverged_at'] = diverged_at
+    return metrics

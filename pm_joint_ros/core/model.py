@@ -1,0 +1,146 @@
+"""The PM joint plant of Sec. II, in normalized form and as the physical muscle pair.
+
+State y = (y1, y2) = (theta, theta') in rad, rad/s. Both forms share the disturbance
+d(y, t) = A_d sin(y1 + y2) cos(w_d t) and the fixed-step RK4 integrator.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol, Tuple
+
+State = Tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """d(y, t) = amplitude sin(y1 + y2) cos(frequency t), an acceleration (rad/s^2)."""
+
+    amplitude: float = 0.2
+    frequency: float = 1.0
+
+    def __call__(self, y1: float, y2: float, t: float) -> float:
+        if self.amplitude == 0.0:
+            return 0.0
+        return self.amplitude * math.sin(y1 + y2) * math.cos(self.frequency * t)
+
+
+class Plant(Protocol):
+    disturbance: Disturbance
+
+    def acceleration(self, y1: float, y2: float, v: float, t: float) -> float:
+        """theta'' for state (y1, y2), actuator output v and time t."""
+
+
+@dataclass(frozen=True)
+class NormalizedPlant:
+    """y2' = g(y) + b0 V + d(y, t) with g(y) = d1 y1 + d2 y2 (Sec. II-B)."""
+
+    b0: float = 2.0
+    d1: float = 0.1
+    d2: float = 0.65
+    disturbance: Disturbance = Disturbance()
+
+    def acceleration(self, y1: float, y2: float, v: float, t: float) -> float:
+        return self.d1 * y1 + self.d2 * y2 + self.b0 * v + self.disturbance(y1, y2, t)
+
+
+@dataclass(frozen=True)
+class MusclePair:
+    """Physical constants of the antagonistic PM pair, eqs. (1)-(3), in SI units.
+
+    Pressures in Pa, forces in N, voltages in V, lengths in m, inertia kg m^2,
+    damping N m s/rad; ``kf1..kf3`` in m^2 (force per pressure), ``kf4`` in N.
+    """
+
+    k0: float            # Pa/V: pressure per volt
+    u0: float            # V: preload voltage, P_b0 = k0 u0
+    kv: float            # voltage distribution coefficient (dimensionless)
+    kf1: float
+    kf2: float
+    kf3: float
+    kf4: float
+    eps0: float          # initial contraction ratio
+    l0: float            # initial muscle length
+    radius: float        # R, lever arm of both muscles
+    inertia: float       # Ic
+    damping: float       # Kd
+
+    def __post_init__(self) -> None:
+        for name in ('k0', 'kv', 'l0', 'radius', 'inertia'):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f'{name} = {getattr(self, name)} must be > 0')
+        if self.damping < 0.0 or self.u0 < 0.0:
+            raise ValueError('damping and u0 must be >= 0')
+
+    def force_factor(self, eps: float) -> float:
+        """kf1 eps^2 + kf2 eps + kf3: the force per unit pressure at contraction eps (1)."""
+        return (self.kf1 * eps + self.kf2) * eps + self.kf3
+
+    def linearized(self) -> Tuple[float, float, float]:
+        """(b0, d1, d2) of the normalized form, from (1)-(3) at theta = 0, theta' = 0, V = 0.
+
+        F1 - F2 = k0 u0 (f(eps1) - f(eps2)) + k0 kv V (f(eps1) + f(eps2)), with
+        f(eps1) - f(eps2) = 2 R theta / l0 (2 kf1 eps0 + kf2) exactly and
+        f(eps1) + f(eps2) = 2 f(eps0) + O(theta^2); T = R (F1 - F2), theta'' = (T - Kd theta') / Ic.
+        """
+        b0 = 2 * self.k0 * self.kv * self.radius * self.force_factor(self.eps0) / self.inertia
+        d1 = (2 * self.k0 * self.u0 * self.radius**2 * (2 * self.kf1 * self.eps0 + self.kf2)
+              / (self.l0 * self.inertia))
+        d2 = -self.damping / self.inertia
+        return b0, d1, d2
+
+
+@dataclass(frozen=True)
+class PhysicalPlant:
+    """Ic theta'' + Kd theta' = R (F1 - F2) + Ic d(y, t), pressures clamped at 0 (1)-(3)."""
+
+    muscles: MusclePair
+    disturbance: Disturbance = Disturbance()
+
+    def pressures(self, v: float) -> Tuple[float, float]:
+        """(P_b1, P_b2) before clamping: k0 u0 +- k0 kv V."""
+        m = self.muscles
+        base, delta = m.k0 * m.u0, m.k0 * m.kv * v
+        return base + delta, base - delta
+
+    def pressure_clamped(self, v: float) -> bool:
+        """Whether actuator output v asks for a negative pressure in either muscle."""
+        p1, p2 = self.pressures(v)
+        return p1 < 0.0 or p2 < 0.0
+
+    def acceleration(self, y1: float, y2: float, v: float, t: float) -> float:
+        m = self.muscles
+        p1, p2 = self.pressures(v)
+        shift = m.radius * y1 / m.l0
+        f1 = max(p1, 0.0) * m.force_factor(m.eps0 + shift) + m.kf4      # (1), (2)
+        f2 = max(p2, 0.0) * m.force_factor(m.eps0 - shift) + m.kf4
+        torque = m.radius * (f1 - f2)                                    # (3), r1 = r2 = R
+        return (torque - m.damping * y2) / m.inertia + self.disturbance(y1, y2, t)
+
+
+def rk4_step(plant: Plant, y1: float, y2: float, v: float, t: float, h: float) -> State:
+    """One classical RK4 step of y' = (y2, theta''), with v held over the step."""
+    acc = plant.acceleration
+    k1p, k1v = y2, acc(y1, y2, v, t)
+    k2p, k2v = y2 + 0.5 * h * k1v, acc(y1 + 0.5 * h * k1p, y2 + 0.5 * h * k1v, v, t + 0.5 * h)
+    k3p, k3v = y2 + 0.5 * h * k2v, acc(y1 + 0.5 * h * k2p, y2 + 0.5 * h * k2v, v, t + 0.5 * h)
+    k4p, k4v = y2 + h * k3v, acc(y1 + h * k3p, y2 + h * k3v, v, t + h)
+    return (y1 + h / 6.0 * (k1p + 2 * k2p + 2 * k3p + k4p),
+            y2 + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v))
+
+
+def substeps(period: float, max_step: float) -> int:
+    """How many equal RK4 steps of at most ``max_step`` make up one hold ``period``."""
+    return max(1, math.ceil(period / max_step - 1e-9))
+
+
+def advance(plant: Plant, state: State, v: float, t: float, period: float,
+            max_step: float) -> State:
+    """Integrate over one zero-order-hold period [t, t + period] with output v held."""
+    n = substeps(period, max_step)
+    h = period / n
+    y1, y2 = state
+    for i in range(n):
+        y1, y2 = rk4_step(plant, y1, y2, v, t + i * h, h)
+    return y1, y2

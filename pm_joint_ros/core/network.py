@@ -1,0 +1,20 @@
+"""The three-layer sigmoid network of Sec. II-C: Psi(z) = [sigma(z_1) ... sigma(z_n), 1]."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def sigmoid(z: np.ndarray) -> np.ndarray:
+    """sigma(z) = 1 / (1 + e^-z), the reading of III-B used everywhere (SPEC §4)."""
+    return 1.0 / (1.0 + np.exp(-z))
+
+
+def activation(z: np.ndarray) -> np.ndarray:
+    """Psi(z): the hidden activations followed by the bias unit 1, length n + 1."""
+    return np.append(sigmoid(z), 1.0)
+
+
+def activation_jacobian(z: np.ndarray) -> np.ndarray:
+    """Psi'(z): the (n + 1) x n Jacobian, diag(sigma (1 - sigma)) over a zero row for the bias."""
+    s = sigmoid(z)
+    return np.vstack([np.diag(s * (1.0 - s)), np.zeros((1, z.size))])

@@ -1,0 +1,122 @@
+"""Closed-loop simulation: controller sampled at a fixed rate, actuator output held (ZOH).
+
+The ROS nodes call the very same step functions (``AdaptiveController.step``,
+``Actuator.output``, ``model.advance``) at the same instants, so a lockstep SIL run
+reproduces this simulation.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Dict, Optional, Union
+
+import numpy as np
+
+from .control_law import AdaptiveController, OracleInverse
+from .deadzone import Actuator
+from .metrics import compute_metrics
+from .model import PhysicalPlant, Plant, State, advance
+from .reference import Reference
+
+Controller = Union[AdaptiveController, OracleInverse]
+
+DIVERGENCE_LIMIT = 1e6   # |state|, |u| or a weight norm beyond this counts as diverged
+
+TRACE_KEYS = ('t', 'y1', 'y2', 'theta_d', 'dtheta_d', 'e1', 'u', 'v', 'r',
+              'u_dc', 'u_dl', 'u_dr', 'g_hat')
+NORM_KEYS = ('norm_Va', 'norm_Vb', 'norm_Wb', 'zeta')
+ADAPTIVE_STATE_EVERY = 100   # control steps between samples of the adaptive state
+
+
+def period_ns(control_rate: float) -> int:
+    """The control period in integer nanoseconds, as the ROS clock counts it."""
+    if not (math.isfinite(control_rate) and control_rate > 0.0):
+        raise ValueError(f'control_rate = {control_rate} must be a finite rate > 0 Hz')
+    return int(round(1e9 / control_rate))
+
+
+def control_instant(k: int, period: int) -> float:
+    """t_k in seconds, computed from integer nanoseconds exactly as the nodes do."""
+    return (k * period) / 1e9
+
+
+@dataclass
+class PlantSetup:
+    """Everything the plant node owns: dynamics, actuator, initial state, step size."""
+
+    plant: Plant
+    actuator: Actuator
+    initial_state: State = (1.0, 0.0)
+    integration_step: float = 1e-3
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.integration_step <= 1e-3:
+            raise ValueError(f'integration_step = {self.integration_step} must be in '
+                             '(0, 0.001] s')
+
+
+@dataclass
+class SimulationResult:
+    """The samples at every control instant up to the end (or divergence) and the metrics.
+
+    ``adaptive_state`` samples the weight norms and zeta every ADAPTIVE_STATE_EVERY steps
+    (key ``t`` for the instants), empty for a law without adaptive state.
+    """
+
+    trace: Dict[str, np.ndarray]
+    metrics: Dict[str, object]
+    adaptive_state: Dict[str, np.ndarray] = field(default_factory=dict)
+    pressure_clamped_steps: int = 0
+
+
+def simulate(setup: PlantSetup, controller: Controller, reference: Reference,
+             control_rate: float, duration: float,
+             divergence_limit: float = DIVERGENCE_LIMIT) -> SimulationResult:
+    """Run the closed loop for ``duration`` seconds; divergence is reported, never raised."""
+    period = period_ns(control_rate)
+    dt = period / 1e9
+    steps = int(round(duration * 1e9 / period))
+    trace = {key: np.zeros(steps) for key in TRACE_KEYS}
+    state = setup.initial_state
+    clamp_check = setup.plant.pressure_clamped if isinstance(setup.plant, PhysicalPlant) else None
+    clamped = 0
+    diverged_at: Optional[float] = None
+    adaptive: Dict[str, list] = {key: [] for key in ('t',) + NORM_KEYS}
+    done = 0
+    with np.errstate(over='ignore', invalid='ignore'):
+        for k in range(steps):
+            t = control_instant(k, period)
+            ref = reference.sample(t)
+            out = controller.step(state[0], state[1], ref, dt)
+            v = setup.actuator.output(out.u)
+            row = (t, state[0], state[1], ref.position, ref.velocity, out.e1, out.u, v, out.r,
+                   out.u_dc, out.u_dl, out.u_dr, out.g_hat)
+            if not all(math.isfinite(x) and abs(x) < divergence_limit for x in row):
+                diverged_at = t
+                break
+            for key, value in zip(TRACE_KEYS, row):
+                trace[key][k] = value
+            done = k + 1
+            if k % ADAPTIVE_STATE_EVERY == 0:
+                _sample_norms(adaptive, t, controller.norms())
+            if clamp_check is not None and clamp_check(v):
+                clamped += 1
+            state = advance(setup.plant, state, v, t, dt, setup.integration_step)
+    trace = {key: values[:done] for key, values in trace.items()}
+    norms = controller.norms()
+    if diverged_at is None and any(n is not None and not (math.isfinite(n) and n < divergence_limit)
+                                   for n in norms.values()):
+        diverged_at = control_instant(done, period)
+    metrics = compute_metrics(trace['t'], trace['e1'], trace['u'], trace['v'],
+                              norms if diverged_at is None else None, diverged_at)
+    adaptive_state = {key: np.asarray(values, dtype=float) for key, values in adaptive.items()} \
+        if adaptive['norm_Va'] else {}
+    return SimulationResult(trace, metrics, adaptive_state, clamped)
+
+
+def _sample_norms(samples: Dict[str, list], t: float, norms: Dict[str, Optional[float]]) -> None:
+    if norms['norm_Va'] is None:
+        return
+    samples['t'].append(t)
+    for key in NORM_KEYS:
+        samples[key].append(norms[key])

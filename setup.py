@@ -1,0 +1,28 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'pm_joint_ros'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools', 'numpy', 'PyYAML', 'matplotlib'],
+    zip_safe=True,
+    maintainer='pm_joint_ros developers',
+    maintainer_email='pm-joint-ros@example.org',
+    description='SIL simulation and adaptive NN control of a pneumatic-muscle joint',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'study = pm_joint_ros.study:main',
+        ],
+    },
+)

@@ -1,0 +1,106 @@
+"""Closed loop, offline: the acceptance bars of the foundation (1 kHz, 20 s unless stated)."""
+import numpy as np
+import pytest
+
+from pm_joint_ros.core.metrics import METRIC_KEYS
+from pm_joint_ros.study import run
+
+DEADZONE_SCENARIOS = ['case1_deadzone', 'case2_deadzone']
+
+
+@pytest.fixture(scope='module')
+def results(scenarios):
+    """(scenario, controller) -> SimulationResult over 20 s, computed once."""
+    cache = {}
+
+    def get(name, controller, rate=None):
+        key = (name, controller, rate)
+        if key not in cache:
+            cache[key] = run(scenarios[name], controller, 20.0, rate)
+        return cache[key]
+    return get
+
+
+@pytest.mark.parametrize('name', DEADZONE_SCENARIOS)
+def test_default_tracks_within_2e_3_rad_with_the_dead_zone(results, name):
+    assert results(name, 'default').metrics['rms_e1_ss'] <= 2e-3
+
+
+@pytest.mark.parametrize('name', DEADZONE_SCENARIOS)
+def test_default_is_at_least_10_times_better_than_pd_with_the_dead_zone(results, name):
+    default = results(name, 'default').metrics['rms_e1_ss']
+    assert 10 * default <= results(name, 'pd').metrics['rms_e1_ss']
+
+
+def test_default_tracks_within_5e_4_rad_without_the_dead_zone(results):
+    assert results('case1_no_deadzone', 'default').metrics['rms_e1_ss'] <= 5e-4
+
+
+@pytest.mark.parametrize('name', DEADZONE_SCENARIOS + ['case1_no_deadzone'])
+def test_default_run_has_no_non_finite_value_anywhere(results, name):
+    result = results(name, 'default')
+    assert not result.metrics['diverged']
+    assert result.trace['t'].size == 20000
+    assert all(np.isfinite(values).all() for values in result.trace.values())
+    assert all(np.isfinite(values).all() for values in result.adaptive_state.values())
+
+
+def test_paper_preset_at_1_khz_on_case_2_is_reported_as_diverged(results):
+    metrics = results('case2_deadzone', 'paper').metrics
+    assert metrics['diverged'] is True and 0.0 <= metrics['diverged_at'] < 20.0
+    assert set(METRIC_KEYS) <= set(metrics)
+    assert all(np.isfinite(v) for v in metrics.values() if isinstance(v, float))
+
+
+def test_paper_preset_at_10_khz_on_case_2_tracks_within_5e_4_rad(results):
+    metrics = results('case2_deadzone', 'paper', 10000.0).metrics
+    assert not metrics['diverged'] and metrics['rms_e1_ss'] <= 5e-4
+
+
+def test_oracle_inverse_with_dead_zone_matches_no_dead_zone(results):
+    oracle = results('case1_deadzone', 'oracle_inverse').metrics['rms_e1_ss']
+    assert oracle == pytest.approx(results('case1_no_deadzone', 'nn_no_compensator')
+                                   .metrics['rms_e1_ss'], rel=1e-3)
+
+
+def rms_between(result, start, end):
+    t, e1 = result.trace['t'], result.trace['e1']
+    window = (t >= start) & (t < end)
+    return float(np.sqrt(np.mean(e1[window] ** 2)))
+
+
+@pytest.fixture(scope='module')
+def long_runs(scenarios):
+    cache = {}
+
+    def get(name):
+        if name not in cache:
+            cache[name] = run(scenarios[name], 'default', 600.0)
+        return cache[name]
+    return get
+
+
+# Largest values seen over 600 s (case 1 and 2, with and without dead-zone): ||V_a|| 0.33,
+# ||V_b|| 0.45, ||W_b|| 1.02, zeta 1.57. The bound asserted is twice that.
+BOUNDS = {'norm_Va': 0.7, 'norm_Vb': 0.9, 'norm_Wb': 2.1, 'zeta': 3.2}
+
+
+@pytest.mark.parametrize('name', DEADZONE_SCENARIOS)
+def test_over_600_s_every_weight_norm_and_zeta_stay_bounded(long_runs, name):
+    state = long_runs(name).adaptive_state
+    assert state['t'][-1] >= 599.0
+    for key, bound in BOUNDS.items():
+        assert np.max(np.abs(state[key])) <= bound, key
+
+
+@pytest.mark.parametrize('name', DEADZONE_SCENARIOS)
+def test_over_600_s_the_last_100_s_track_within_2x_of_seconds_5_to_100(long_runs, name):
+    result = long_runs(name)
+    assert rms_between(result, 500.0, 600.0) <= 2 * rms_between(result, 5.0, 100.0)
+
+
+@pytest.mark.xfail(strict=True, reason='known: without dead-zone the leakage of (23) lets zeta '
+                   'decay (1.56 -> 0.26 by 600 s) and the last 100 s track 6x worse than 5-100 s')
+def test_over_600_s_without_dead_zone_the_last_100_s_track_within_2x(long_runs):
+    result = long_runs('case1_no_deadzone')
+    assert rms_between(result, 500.0, 600.0) <= 2 * rms_between(result, 5.0, 100.0)

@@ -1,0 +1,79 @@
+"""Scenario files: one source of truth for every parameter, checked with a readable reason."""
+import pytest
+
+from pm_joint_ros.core.control_law import PRESETS
+from pm_joint_ros.core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS,
+                                          ParameterError, build_controller, build_plant,
+                                          load_scenario)
+
+from conftest import CONFIG
+
+
+def test_the_four_scenario_files_of_the_spec_exist(scenarios):
+    assert set(scenarios) == {'case1_no_deadzone', 'case1_deadzone', 'case2_deadzone',
+                              'physical'}
+
+
+def test_case_2_file_holds_the_papers_constants(scenarios):
+    plant = scenarios['case2_deadzone'].plant
+    assert (plant['b0'], plant['d1'], plant['d2']) == (3.0, 0.88, 0.3)
+    assert (plant['deadzone_lower'], plant['deadzone_upper']) == (-3.0, 4.0)
+    assert (plant['initial_position'], plant['initial_velocity']) == (1.0, 0.0)
+    assert scenarios['case2_deadzone'].control_rate == 1000.0
+
+
+def test_shared_section_reaches_both_nodes(tmp_path):
+    path = tmp_path / 's.yaml'
+    path.write_text('/**:\n  ros__parameters:\n    control_rate: 2000.0\n')
+    scenario = load_scenario(path)
+    assert scenario.plant['control_rate'] == scenario.controller['control_rate'] == 2000.0
+
+
+def test_gains_not_given_come_from_the_preset(tmp_path):
+    path = tmp_path / 's.yaml'
+    path.write_text('controller:\n  ros__parameters:\n    preset: paper\n    k: 6.0\n')
+    gains = build_controller(load_scenario(path).controller).gains
+    assert gains.k == 6.0 and gains.alpha == PRESETS['paper'].alpha == 0.01
+
+
+def test_every_parameter_has_a_description_and_a_default_of_its_type():
+    for spec in PLANT_PARAMETERS + CONTROLLER_PARAMETERS:
+        assert spec.description and spec.check(spec.default) == spec.default
+
+
+def write(tmp_path, text):
+    path = tmp_path / 'bad.yaml'
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize('text, words', [
+    ('plant:\n  ros__parameters:\n    b0: -1.0\n', ["'b0'", 'out of range', '[1e-06, 10000]']),
+    ('plant:\n  ros__parameters:\n    b0: 2\n', ["'b0'", 'wrong type', '8.0']),
+    ('plant:\n  ros__parameters:\n    bo: 2.0\n', ["unknown parameter 'bo'"]),
+    ('controller:\n  ros__parameters:\n    law: pid\n', ["'law'", 'adaptive_nn, pd']),
+    ('plant:\n  ros__parameters:\n    deadzone_lower: 1.0\n', ["'deadzone_lower'", '[-1000, 0]']),
+    ('plant: [1, 2\n', ['malformed YAML', 'line']),
+    ('- 1\n', ['expected a ROS 2 parameter file']),
+    ('plant:\n  b0: 2.0\n', ["'plant' has no 'ros__parameters'"]),
+])
+def test_a_bad_file_is_refused_with_its_name_and_the_reason(tmp_path, text, words):
+    path = write(tmp_path, text)
+    with pytest.raises(ParameterError) as err:
+        load_scenario(path)
+    message = str(err.value)
+    assert str(path) in message and '\n' not in message
+    for word in words:
+        assert word in message
+
+
+def test_a_missing_file_is_refused_with_its_name(tmp_path):
+    with pytest.raises(ParameterError, match='nothere.yaml: cannot read'):
+        load_scenario(tmp_path / 'nothere.yaml')
+
+
+def test_the_physical_file_builds_the_physical_plant(scenarios):
+    setup = build_plant(scenarios['physical'].plant)
+    assert type(setup.plant).__name__ == 'PhysicalPlant'
+    assert setup.actuator.limit == 12.0
+    assert (CONFIG / 'physical.yaml').read_text().count('Tondu') == 1

@@ -1,0 +1,33 @@
+"""The offline study command, end to end on a short duration."""
+import json
+
+from pm_joint_ros import study
+
+
+def test_study_writes_one_row_per_scenario_and_controller(tmp_path, capsys):
+    assert study.main(['--duration', '0.5', '--out', str(tmp_path)]) == 0
+    rows = json.loads((tmp_path / 'study.json').read_text())
+    pairs = {(r['scenario'], r['controller']) for r in rows}
+    assert len(rows) == len(pairs) == len(study.SCENARIOS) * len(study.CONTROLLERS) == 20
+    assert set(study.ROW_KEYS) == set(rows[0])
+    assert (tmp_path / 'study.csv').read_text().count('\n') == 21
+    assert (tmp_path / 'case2_deadzone_default.png').stat().st_size > 10_000
+    assert '| case2_deadzone ' in capsys.readouterr().out
+
+
+def test_study_options_choose_scenario_controller_and_rate(tmp_path):
+    assert study.main(['--duration', '0.2', '--out', str(tmp_path), '--scenario',
+                       'case1_deadzone', '--controller', 'pd', '--rate', '500',
+                       '--no-figures']) == 0
+    rows = json.loads((tmp_path / 'study.json').read_text())
+    assert [(r['scenario'], r['controller'], r['control_rate']) for r in rows] == [
+        ('case1_deadzone', 'pd', 500.0)]
+    assert not list(tmp_path.glob('*.png'))
+
+
+def test_study_refuses_a_bad_scenario_in_one_line(tmp_path, capsys):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('plant:\n  ros__parameters:\n    b0: 0.0\n')
+    assert study.main(['--scenario', str(bad), '--out', str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count('\n') == 0 and "'b0'" in err and 'bad.yaml' in err
