@@ -22,6 +22,9 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
+            'plant = pm_joint_ros.plant:main',
+            'controller = pm_joint_ros.controller:main',
+            'sil = pm_joint_ros.sil:main',
             'study = pm_joint_ros.study:main',
         ],
     },

@@ -31,6 +31,9 @@ class Plant(Protocol):
     def acceleration(self, y1: float, y2: float, v: float, t: float) -> float:
         """theta'' for state (y1, y2), actuator output v and time t."""
 
+    def drive(self, y1: float, v: float) -> float:
+        """The drive term that actuator output v produces at angle y1 (joint_states effort)."""
+
 
 @dataclass(frozen=True)
 class NormalizedPlant:
@@ -43,6 +46,10 @@ class NormalizedPlant:
 
     def acceleration(self, y1: float, y2: float, v: float, t: float) -> float:
         return self.d1 * y1 + self.d2 * y2 + self.b0 * v + self.disturbance(y1, y2, t)
+
+    def drive(self, y1: float, v: float) -> float:
+        """b0 V, rad/s^2."""
+        return self.b0 * v
 
 
 @dataclass(frozen=True)
@@ -109,14 +116,18 @@ class PhysicalPlant:
         p1, p2 = self.pressures(v)
         return p1 < 0.0 or p2 < 0.0
 
-    def acceleration(self, y1: float, y2: float, v: float, t: float) -> float:
+    def drive(self, y1: float, v: float) -> float:
+        """The muscles' torque R (F1 - F2), N m."""
         m = self.muscles
         p1, p2 = self.pressures(v)
         shift = m.radius * y1 / m.l0
         f1 = max(p1, 0.0) * m.force_factor(m.eps0 + shift) + m.kf4      # (1), (2)
         f2 = max(p2, 0.0) * m.force_factor(m.eps0 - shift) + m.kf4
-        torque = m.radius * (f1 - f2)                                    # (3), r1 = r2 = R
-        return (torque - m.damping * y2) / m.inertia + self.disturbance(y1, y2, t)
+        return m.radius * (f1 - f2)                                      # (3), r1 = r2 = R
+
+    def acceleration(self, y1: float, y2: float, v: float, t: float) -> float:
+        m = self.muscles
+        return (self.drive(y1, v) - m.damping * y2) / m.inertia + self.disturbance(y1, y2, t)
 
 
 def rk4_step(plant: Plant, y1: float, y2: float, v: float, t: float, h: float) -> State:

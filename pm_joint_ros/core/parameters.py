@@ -156,6 +156,17 @@ PLANT_PARAMETERS: Tuple[ParameterSpec, ...] = (
     ParameterSpec('initial_velocity', 0.0, "theta'(0), rad/s", -100.0, 100.0),
     ParameterSpec('integration_step', 1e-3, 'Largest RK4 step, s (the hold period is split '
                   'into equal steps no larger)', 1e-6, 1e-3),
+    ParameterSpec('time_mode', 'wall', 'wall: integrate on a wall timer; sim: own /clock and '
+                  'advance one control period per command (lockstep with the controller)',
+                  choices=('wall', 'sim')),
+    ParameterSpec('real_time_factor', 0.0, 'sim mode: simulated seconds per wall second; 0 runs '
+                  'as fast as the controller answers', 0.0, 1e4, dynamic=True),
+    ParameterSpec('command_timeout', 0.5, 'wall mode: seconds without a voltage_command after '
+                  'which the safe input 0 V is applied; 0 disables', 0.0, 3600.0, dynamic=True),
+    ParameterSpec('start_subscribers', 1, 'sim mode: start the lockstep once joint_states has '
+                  'this many subscribers (the controller, plus any monitor or recorder)', 1, 100),
+    ParameterSpec('publish_rate', 1000.0, 'wall mode: rate of the integration timer and of '
+                  'joint_states, Hz', 1.0, 1e4),
 )
 
 SCENARIO_NODES = ('plant', 'controller')

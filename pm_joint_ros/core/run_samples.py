@@ -1,0 +1,55 @@
+"""A run as it went over the topics, put back together: the same trace and metrics as offline.
+
+The controller stamps each ``reference`` with the stamp of the ``joint_states`` it served, and
+publishes one ``voltage_command`` per reference; the plant publishes one ``actuator_output`` per
+command applied. So the k-th reference, command and output belong to one control instant, and
+the state of that instant is the one with the reference's stamp.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Tuple
+
+import numpy as np
+
+from .metrics import compute_metrics
+
+RUN_TRACE_KEYS = ('t', 'y1', 'y2', 'theta_d', 'dtheta_d', 'e1', 'u', 'v')
+
+
+@dataclass
+class RunSamples:
+    """Messages of one run, as numbers: append as they arrive, then ask for trace or metrics."""
+
+    states: Dict[int, Tuple[float, float]] = field(default_factory=dict)   # stamp ns -> y
+    references: List[Tuple[int, float, float]] = field(default_factory=list)
+    commands: List[float] = field(default_factory=list)
+    outputs: List[float] = field(default_factory=list)
+    controller_state: Dict[str, float] = field(default_factory=dict)     # the latest
+
+    def instants(self) -> int:
+        """Control instants complete so far: reference, command, output and state all in."""
+        n = min(len(self.references), len(self.commands), len(self.outputs))
+        while n and self.references[n - 1][0] not in self.states:
+            n -= 1
+        return n
+
+    def trace(self) -> Dict[str, np.ndarray]:
+        n = self.instants()
+        refs = self.references[:n]
+        start = refs[0][0] if refs else 0
+        y = np.array([self.states.get(stamp, (np.nan, np.nan)) for stamp, _, _ in refs])
+        trace = {'t': np.array([(stamp - start) / 1e9 for stamp, _, _ in refs]),
+                 'y1': y[:, 0] if n else np.zeros(0), 'y2': y[:, 1] if n else np.zeros(0),
+                 'theta_d': np.array([pos for _, pos, _ in refs]),
+                 'dtheta_d': np.array([vel for _, _, vel in refs]),
+                 'u': np.array(self.commands[:n]), 'v': np.array(self.outputs[:n])}
+        trace['e1'] = trace['y1'] - trace['theta_d']
+        return trace
+
+    def metrics(self, diverged_at: Optional[float] = None) -> Dict[str, object]:
+        trace = self.trace()
+        norms = {key: self.controller_state.get(key) for key in
+                 ('norm_Va', 'norm_Vb', 'norm_Wb', 'zeta')}
+        return compute_metrics(trace['t'], trace['e1'], trace['u'], trace['v'], norms,
+                               diverged_at)

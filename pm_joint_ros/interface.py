@@ -1,0 +1,61 @@
+"""Names and message helpers of the public ROS interface (SPEC §7), shared by every node."""
+from __future__ import annotations
+
+import math
+import os
+from typing import Optional, Sequence, Tuple
+
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+JOINT_NAME = 'pm_joint'
+JOINT_STATES = 'joint_states'
+VOLTAGE_COMMAND = 'voltage_command'
+ACTUATOR_OUTPUT = 'actuator_output'
+REFERENCE = 'reference'
+CONTROLLER_STATE = 'controller_state'
+CONTROLLER_STATE_LABELS = ('e1', 'e2', 'r', 'u_dc', 'u_dl', 'u_dr', 'g_hat', 'zeta',
+                           'norm_Va', 'norm_Vb', 'norm_Wb')
+
+# Reliable and deep enough that a monitor or a recorder keeps every message of a fast run.
+STREAM_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def keep_discovery_local() -> None:
+    """Discovery on this host only, unless the user chose otherwise (README: Isolation)."""
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+
+
+def joint_state(stamp, position: float, velocity: float, effort: float) -> JointState:
+    msg = JointState()
+    msg.header.stamp = stamp
+    msg.name = [JOINT_NAME]
+    msg.position = [position]
+    msg.velocity = [velocity]
+    msg.effort = [effort]
+    return msg
+
+
+def read_joint(msg: JointState) -> Tuple[Optional[Tuple[float, float, float]], str]:
+    """(position, velocity, effort) of ``pm_joint`` in ``msg``, or None and why not."""
+    names = list(msg.name)
+    if JOINT_NAME not in names:
+        return None, f"no joint '{JOINT_NAME}' in {names}"
+    i = names.index(JOINT_NAME)
+    if len(msg.position) <= i or len(msg.velocity) <= i:
+        return None, (f'{len(names)} names but {len(msg.position)} positions and '
+                      f'{len(msg.velocity)} velocities')
+    effort = msg.effort[i] if len(msg.effort) > i else math.nan
+    position, velocity = msg.position[i], msg.velocity[i]
+    if not (math.isfinite(position) and math.isfinite(velocity)):
+        return None, f'non-finite state ({position}, {velocity})'
+    return (position, velocity, effort), ''
+
+
+def labelled_array(labels: Sequence[str], values: Sequence[float]) -> Float64MultiArray:
+    """A Float64MultiArray whose layout dims name each entry (SPEC §7, controller_state)."""
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label=label, size=1, stride=1) for label in labels]
+    msg.data = [float(v) for v in values]
+    return msg

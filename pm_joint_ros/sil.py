@@ -1,0 +1,243 @@
+"""Entry script: a whole SIL run of a scenario, plant and controller over real ROS 2 topics.
+
+    sil SCENARIO.yaml [--duration SECONDS] [--out DIR] [--processes] [--time-mode sim|wall]
+        [--real-time-factor X]
+
+By default plant and controller run in this process on one SingleThreadedExecutor, in simulated
+time, in lockstep, as fast as they go; ``--processes`` starts each as its own process, as a launch
+file would. A monitor node listens to the topics; at the end (or on Ctrl-C, with the results so
+far) the metrics of SPEC §5, computed from what went over the topics, are printed and written to
+``metrics.json`` in the output folder.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Dict, List, Optional, Sequence
+
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.time import Time
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, Float64MultiArray
+
+from .controller import ControllerNode
+from .core.parameters import ParameterError, load_scenario
+from .core.run_samples import RunSamples
+from .interface import (ACTUATOR_OUTPUT, CONTROLLER_STATE, JOINT_STATES, REFERENCE,
+                        STREAM_QOS, VOLTAGE_COMMAND, keep_discovery_local, read_joint)
+from .plant import PlantNode
+from .study import format_table, scenario_path
+
+STARTUP_TIMEOUT = 30.0    # s of wall time for the nodes to find each other
+
+
+class SilMonitor(Node):
+    """Listens to every topic of the run and keeps it as RunSamples."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('sil_monitor', **kwargs)
+        self.samples = RunSamples()
+        self.create_subscription(JointState, JOINT_STATES, self.on_state, STREAM_QOS)
+        self.create_subscription(JointState, REFERENCE, self.on_reference, STREAM_QOS)
+        self.create_subscription(Float64, VOLTAGE_COMMAND,
+                                 lambda m: self.samples.commands.append(m.data), STREAM_QOS)
+        self.create_subscription(Float64, ACTUATOR_OUTPUT,
+                                 lambda m: self.samples.outputs.append(m.data), STREAM_QOS)
+        self.create_subscription(Float64MultiArray, CONTROLLER_STATE, self.on_controller_state,
+                                 STREAM_QOS)
+
+    def on_state(self, msg: JointState) -> None:
+        joint, _ = read_joint(msg)
+        if joint is not None:
+            self.samples.states[Time.from_msg(msg.header.stamp).nanoseconds] = joint[:2]
+
+    def on_reference(self, msg: JointState) -> None:
+        self.samples.references.append((Time.from_msg(msg.header.stamp).nanoseconds,
+                                        msg.position[0], msg.velocity[0]))
+
+    def on_controller_state(self, msg: Float64MultiArray) -> None:
+        self.samples.controller_state = {d.label: v for d, v in zip(msg.layout.dim, msg.data)}
+
+    def controller_is_up(self) -> bool:
+        return self.count_publishers(REFERENCE) > 0 and self.count_publishers(VOLTAGE_COMMAND) > 0
+
+
+@dataclass
+class SilResult:
+    samples: RunSamples
+    metrics: Dict[str, object]
+    wall_time: float
+    simulated_time: float
+    interrupted: bool = False
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.simulated_time / self.wall_time if self.wall_time > 0 else float('nan')
+
+
+def node_overrides(time_mode: str, real_time_factor: float, subscribers: int):
+    """Parameters the entry script sets on top of the scenario file, per node."""
+    sim = time_mode == 'sim'
+    return {'plant': [Parameter('time_mode', value=time_mode),
+                      Parameter('real_time_factor', value=float(real_time_factor)),
+                      Parameter('start_subscribers', value=subscribers)],
+            'controller': [Parameter('use_sim_time', value=sim)]}
+
+
+def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
+            processes: bool = False, real_time_factor: float = 0.0,
+            domain_id: Optional[int] = None,
+            progress: Optional[Callable[[float, float], None]] = None) -> SilResult:
+    """One whole run; returns what the monitor saw. Ctrl-C ends it with the results so far."""
+    scenario = load_scenario(scenario_file)
+    expected = int(round(duration * scenario.control_rate))
+    context = Context()
+    rclpy.init(args=['--ros-args', '--params-file', str(scenario_file)], context=context,
+               domain_id=domain_id)
+    executor = SingleThreadedExecutor(context=context)
+    nodes: List[Node] = []
+    children: List[subprocess.Popen] = []
+    overrides = node_overrides(time_mode, real_time_factor, subscribers=2)
+    interrupted = False
+    started = time.monotonic()
+    try:
+        monitor = SilMonitor(context=context)
+        nodes.append(monitor)
+        if processes:
+            children.append(_start_node('controller', scenario_file, overrides['controller'],
+                                        domain_id))
+            _spin_until(executor, monitor, monitor.controller_is_up, 'the controller process')
+            children.append(_start_node('plant', scenario_file, overrides['plant'], domain_id))
+        else:
+            nodes.append(ControllerNode(context=context,
+                                        parameter_overrides=overrides['controller']))
+            nodes.append(PlantNode(context=context, parameter_overrides=overrides['plant']))
+        for node in nodes:
+            executor.add_node(node)
+        started = time.monotonic()
+        last_report = 0.0
+        while monitor.samples.instants() < expected:
+            executor.spin_once(timeout_sec=0.1)
+            _check_children(children)
+            simulated = monitor.samples.instants() / scenario.control_rate
+            if progress is not None and simulated - last_report >= 1.0:
+                last_report = simulated
+                progress(simulated, time.monotonic() - started)
+            if time_mode == 'wall' and time.monotonic() - started > duration + STARTUP_TIMEOUT:
+                break
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        wall = time.monotonic() - started
+        _stop_children(children)
+        executor.shutdown()
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown(context=context)
+    samples = monitor.samples
+    simulated = samples.instants() / scenario.control_rate
+    return SilResult(samples, samples.metrics(), wall, simulated, interrupted)
+
+
+def _spin_until(executor, node: Node, condition, what: str) -> None:
+    executor.add_node(node)
+    deadline = time.monotonic() + STARTUP_TIMEOUT
+    while not condition():
+        if time.monotonic() > deadline:
+            raise RuntimeError(f'{what} did not come up within {STARTUP_TIMEOUT:g} s')
+        executor.spin_once(timeout_sec=0.05)
+    executor.remove_node(node)
+
+
+def _start_node(name: str, scenario_file: Path, overrides, domain_id: Optional[int]):
+    args = [sys.executable, '-m', f'pm_joint_ros.{name}', '--ros-args', '--params-file',
+            str(scenario_file)]
+    for p in overrides:
+        value = str(p.value).lower() if isinstance(p.value, bool) else p.value
+        args += ['-p', f'{p.name}:={value}']
+    env = dict(os.environ)
+    if domain_id is not None:
+        env['ROS_DOMAIN_ID'] = str(domain_id)
+    return subprocess.Popen(args, env=env, start_new_session=True)
+
+
+def _check_children(children: Sequence[subprocess.Popen]) -> None:
+    for child in children:
+        if child.poll() is not None:
+            raise RuntimeError(f'{child.args[2]} exited with status {child.returncode}')
+
+
+def _stop_children(children: Sequence[subprocess.Popen]) -> None:
+    """SIGINT to each child's process group (SPEC §8), then SIGKILL if it lingers."""
+    for child in children:
+        if child.poll() is None:
+            os.killpg(child.pid, signal.SIGINT)
+    for child in children:
+        try:
+            child.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            os.killpg(child.pid, signal.SIGKILL)
+            child.wait()
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    parser = argparse.ArgumentParser(prog='sil', description=__doc__.split('\n')[0])
+    parser.add_argument('scenario', help='scenario file, or the name of one in config/')
+    parser.add_argument('--duration', type=float, default=20.0, help='simulated seconds')
+    parser.add_argument('--out', type=Path, default=None,
+                        help='output folder (default: results/sil/SCENARIO)')
+    parser.add_argument('--processes', action='store_true',
+                        help='plant and controller each in its own process')
+    parser.add_argument('--time-mode', choices=('sim', 'wall'), default='sim')
+    parser.add_argument('--real-time-factor', type=float, default=0.0,
+                        help='sim mode: simulated seconds per wall second (0: as fast as it goes)')
+    args = parser.parse_args(argv)
+    if not args.duration > 0:
+        parser.error('--duration must be > 0')
+    keep_discovery_local()
+    path = scenario_path(args.scenario)
+    try:
+        scenario = load_scenario(path)
+    except ParameterError as err:
+        print(f'sil: {err}', file=sys.stderr)
+        return 2
+    out = args.out or Path('results') / 'sil' / scenario.name
+
+    def progress(simulated: float, wall: float) -> None:
+        print(f'\r  t = {simulated:5.1f} / {args.duration:g} s   '
+              f'{simulated / wall if wall else 0:5.2f}x real time', end='', file=sys.stderr,
+              flush=True)
+
+    try:
+        result = run_sil(path, args.duration, time_mode=args.time_mode,
+                         processes=args.processes, real_time_factor=args.real_time_factor,
+                         progress=progress)
+    except (ParameterError, RuntimeError) as err:
+        print(f'\nsil: {err}', file=sys.stderr)
+        return 2
+    print(file=sys.stderr)
+    row = {'scenario': scenario.name, 'controller': str(scenario.controller['law']),
+           'control_rate': scenario.control_rate, 'duration': result.simulated_time,
+           **result.metrics}
+    out.mkdir(parents=True, exist_ok=True)
+    (out / 'metrics.json').write_text(json.dumps(row, indent=2) + '\n')
+    print(format_table([row]))
+    print(f"\n{'interrupted: ' if result.interrupted else ''}{result.simulated_time:g} s "
+          f'simulated in {result.wall_time:.1f} s ({result.real_time_factor:.2f}x real time); '
+          f'wrote {out / "metrics.json"}')
+    return 130 if result.interrupted else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
