@@ -1,7 +1,14 @@
 """Shared helpers of the test suite."""
+import contextlib
+import itertools
+import os
+import time
 from pathlib import Path
+from typing import Callable, Iterator, Optional
 
 import pytest
+import rclpy
+from rclpy.context import Context
 
 from pm_joint_ros.core.parameters import Scenario, load_scenario
 
@@ -16,3 +23,36 @@ def scenarios() -> dict:
 
 def scenario(name: str) -> Scenario:
     return load_scenario(CONFIG / f'{name}.yaml')
+
+
+# ROS tests: every test its own domain and context, discovery on this host only (SPEC §8).
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+_domains = itertools.count()
+
+
+@pytest.fixture
+def domain_id() -> int:
+    """A ROS domain of this test's own (pytest-xdist-safe through the process id)."""
+    return 10 + (os.getpid() * 7 + next(_domains)) % 90
+
+
+@contextlib.contextmanager
+def ros_context(domain: int, params_file: Optional[Path] = None) -> Iterator[Context]:
+    """An initialized rclpy Context, shut down on the way out whatever happens."""
+    context = Context()
+    args = ['--ros-args', '--params-file', str(params_file)] if params_file else None
+    rclpy.init(args=args, context=context, domain_id=domain)
+    try:
+        yield context
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
+def spin_until(executor, condition: Callable[[], bool], timeout: float = 30.0) -> bool:
+    """Spin until ``condition()`` holds; False after ``timeout`` s (a hang guard, not a timing)."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            return False
+        executor.spin_once(timeout_sec=0.05)
+    return True

@@ -1,0 +1,201 @@
+"""The plant and controller nodes: parameters, run-time changes, reset, commands by hand."""
+import subprocess
+import sys
+
+import pytest
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, Float64MultiArray
+from std_srvs.srv import Trigger
+
+from pm_joint_ros.controller import ControllerNode
+from pm_joint_ros.core.parameters import CONTROLLER_PARAMETERS, PLANT_PARAMETERS
+from pm_joint_ros.interface import CONTROLLER_STATE_LABELS
+from pm_joint_ros.plant import PlantNode
+
+from conftest import CONFIG, ros_context, scenario, spin_until
+
+CASE1 = CONFIG / 'case1_deadzone.yaml'
+
+
+def test_a_scenario_file_round_trips_into_the_nodes(domain_id):
+    expected = scenario('physical')
+    with ros_context(domain_id, CONFIG / 'physical.yaml') as context:
+        plant, controller = PlantNode(context=context), ControllerNode(context=context)
+        try:
+            for node, specs, values in ((plant, PLANT_PARAMETERS, expected.plant),
+                                        (controller, CONTROLLER_PARAMETERS, expected.controller)):
+                for spec in specs:
+                    value = node.get_parameter(spec.name).value
+                    value = list(value) if isinstance(spec.default, list) else value
+                    assert value == values[spec.name], spec.name
+            assert plant.setup.actuator.limit == 12.0
+            assert type(plant.setup.plant).__name__ == 'PhysicalPlant'
+        finally:
+            plant.destroy_node()
+            controller.destroy_node()
+
+
+def test_every_parameter_is_declared_with_description_and_range(domain_id):
+    with ros_context(domain_id, CASE1) as context:
+        node = ControllerNode(context=context)
+        try:
+            k, = node.describe_parameters(['k'])
+            assert 'r = k e1 + e2' in k.description
+            assert (k.floating_point_range[0].from_value, k.floating_point_range[0].to_value) \
+                == (1e-3, 1e3)
+            seed, = node.describe_parameters(['seed'])
+            assert seed.read_only and seed.integer_range[0].to_value == 2**31 - 1
+        finally:
+            node.destroy_node()
+
+
+def run_node(module, tmp_path, text, domain_id):
+    path = tmp_path / 'bad.yaml'
+    path.write_text(text)
+    return subprocess.run([sys.executable, '-m', f'pm_joint_ros.{module}', '--ros-args',
+                           '--params-file', str(path)], capture_output=True, text=True,
+                          timeout=60, env={**__import__('os').environ,
+                                           'ROS_DOMAIN_ID': str(domain_id)})
+
+
+@pytest.mark.parametrize('module, text, words', [
+    ('controller', 'controller:\n  ros__parameters:\n    k: -1.0\n',
+     ["'k'", '-1.0', 'out of range', '[0.001, 1000]']),
+    ('controller', "controller:\n  ros__parameters:\n    k: 'fast'\n",
+     ["'k'", 'wrong type', 'float']),
+    ('plant', 'plant:\n  ros__parameters:\n    deadzone_lower: 2.0\n',
+     ["'deadzone_lower'", '[-1000, 0]']),
+    ('plant', 'plant:\n  ros__parameters:\n    modle: physical\n', ["unknown parameter 'modle'"]),
+    ('plant', "plant:\n  ros__parameters:\n    model: hydraulic\n",
+     ["'model'", 'normalized, physical']),
+])
+def test_a_bad_value_is_refused_at_start_up_in_one_line(tmp_path, domain_id, module, text,
+                                                         words):
+    done = run_node(module, tmp_path, text, domain_id)
+    assert done.returncode == 2
+    message = done.stderr.strip()
+    assert '\n' not in message and 'Traceback' not in message
+    for word in words:
+        assert word in message
+
+
+def test_set_parameters_refuses_bad_values_with_a_reason(domain_id):
+    with ros_context(domain_id, CASE1) as context:
+        node = ControllerNode(context=context)
+        try:
+            out_of_range, = node.set_parameters([Parameter('alpha', value=0.0)])
+            assert not out_of_range.successful and 'alpha' in out_of_range.reason
+            wrong_type, = node.set_parameters([Parameter('k', value='six')])
+            assert not wrong_type.successful
+            fixed, = node.set_parameters([Parameter('hidden_compensator', value=50)])
+            assert not fixed.successful and 'read-only' in fixed.reason
+            assert node.law.gains.alpha == 0.1 and node.law.w_b.shape == (5, 21)
+        finally:
+            node.destroy_node()
+
+
+class Listener:
+    """Collects controller_state messages as dicts."""
+
+    def __init__(self, node):
+        self.states = []
+        node.create_subscription(Float64MultiArray, 'controller_state', self.on_state, 100)
+
+    def on_state(self, msg):
+        self.states.append({d.label: v for d, v in zip(msg.layout.dim, msg.data)})
+
+
+def lockstep_pair(context, extra_plant=()):
+    plant = PlantNode(context=context, parameter_overrides=[
+        Parameter('time_mode', value='sim'), *extra_plant])
+    controller = ControllerNode(context=context,
+                                parameter_overrides=[Parameter('use_sim_time', value=True)])
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(plant)
+    executor.add_node(controller)
+    return plant, controller, executor
+
+
+def test_a_changed_gain_is_in_effect_from_the_next_control_step(domain_id):
+    with ros_context(domain_id, CASE1) as context:
+        plant, controller, executor = lockstep_pair(context)
+        listener = Listener(controller)
+        try:
+            assert spin_until(executor, lambda: len(listener.states) >= 50)
+            result, = controller.set_parameters([Parameter('k', value=6.0)])
+            assert result.successful
+            seen = len(listener.states)
+            assert spin_until(executor, lambda: len(listener.states) >= seen + 3)
+            before, after = listener.states[seen - 1], listener.states[seen]
+            assert before['r'] == pytest.approx(8.0 * before['e1'] + before['e2'])
+            assert after['r'] == pytest.approx(6.0 * after['e1'] + after['e2'])
+        finally:
+            executor.shutdown()
+            plant.destroy_node()
+            controller.destroy_node()
+
+
+def test_controller_state_is_labelled(domain_id):
+    with ros_context(domain_id, CASE1) as context:
+        plant, controller, executor = lockstep_pair(context)
+        msgs = []
+        controller.create_subscription(Float64MultiArray, 'controller_state', msgs.append, 10)
+        try:
+            assert spin_until(executor, lambda: msgs)
+            assert tuple(d.label for d in msgs[0].layout.dim) == CONTROLLER_STATE_LABELS
+            assert len(msgs[0].data) == 11
+        finally:
+            executor.shutdown()
+            plant.destroy_node()
+            controller.destroy_node()
+
+
+def test_reset_service_puts_the_weights_back(domain_id):
+    with ros_context(domain_id, CASE1) as context:
+        plant, controller, executor = lockstep_pair(context)
+        client = plant.create_client(Trigger, '/controller/reset')
+        try:
+            assert spin_until(executor, lambda: controller.law.zeta > 0.1)
+            assert client.wait_for_service(timeout_sec=10)
+            future = client.call_async(Trigger.Request())
+            assert spin_until(executor, future.done)
+            assert future.result().success
+            assert controller.resets == 1 and (controller.law.v_b == -0.1).all()
+        finally:
+            executor.shutdown()
+            plant.destroy_node()
+            controller.destroy_node()
+
+
+@pytest.mark.parametrize('command, moves', [(2.0, 0), (-2.9, 0), (5.0, 1), (-5.0, -1)])
+def test_a_constant_command_by_hand_moves_the_joint_as_the_dead_zone_says(domain_id, command,
+                                                                          moves):
+    """At rest, without disturbance: inside the band [-3, 4] V the joint does not move."""
+    with ros_context(domain_id, CASE1) as context:
+        plant = PlantNode(context=context, parameter_overrides=[
+            Parameter('initial_position', value=0.0),
+            Parameter('disturbance_amplitude', value=0.0)])
+        person = plant.create_publisher(Float64, 'voltage_command', 10)
+        states = []
+        plant.create_subscription(JointState, 'joint_states', states.append, 100)
+        outputs = []
+        plant.create_subscription(Float64, 'actuator_output', outputs.append, 100)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(plant)
+        try:
+            def publish_and_count():
+                person.publish(Float64(data=command))
+                return len(outputs) >= 20
+            assert spin_until(executor, publish_and_count)
+            assert outputs[-1].data == pytest.approx({2.0: 0.0, -2.9: 0.0, 5.0: 1.0,
+                                                      -5.0: -2.0}[command])
+            position = states[-1].position[0]
+            if moves == 0:
+                assert position == 0.0 and states[-1].velocity[0] == 0.0
+            else:
+                assert position * moves > 0.0
+        finally:
+            executor.shutdown()
+            plant.destroy_node()

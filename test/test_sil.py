@@ -1,0 +1,65 @@
+"""SIL runs over real rclpy and DDS: lockstep reproduces the offline simulation exactly."""
+import numpy as np
+import pytest
+
+from pm_joint_ros.core.parameters import build_controller, build_plant, build_reference
+from pm_joint_ros.core.simulation import simulate
+from pm_joint_ros.sil import run_sil
+
+from conftest import CONFIG, scenario
+
+CASE1 = CONFIG / 'case1_deadzone.yaml'
+
+
+def offline(name: str, duration: float):
+    s = scenario(name)
+    return simulate(build_plant(s.plant), build_controller(s.controller),
+                    build_reference(s.controller), s.control_rate, duration).trace
+
+
+@pytest.fixture(scope='module')
+def case1_20s():
+    """20 s of Case 1 with dead-zone, in one process, simulated-time lockstep."""
+    return run_sil(CASE1, 20.0, domain_id=7)
+
+
+def test_sil_tracks_case1_deadzone_within_2e_3_rad(case1_20s):
+    assert case1_20s.samples.instants() == 20000
+    assert case1_20s.metrics['rms_e1_ss'] <= 2e-3
+
+
+def test_sil_trajectory_equals_the_offline_simulation_to_1e_9_rad(case1_20s):
+    live, reference = case1_20s.samples.trace(), offline('case1_deadzone', 20.0)
+    assert live['t'] == pytest.approx(reference['t'], abs=1e-12)
+    assert np.max(np.abs(live['y1'] - reference['y1'])) <= 1e-9
+    assert np.max(np.abs(live['u'] - reference['u'])) <= 1e-9
+
+
+def test_sil_metrics_equal_the_offline_metrics(case1_20s):
+    s = scenario('case1_deadzone')
+    result = simulate(build_plant(s.plant), build_controller(s.controller),
+                      build_reference(s.controller), s.control_rate, 20.0)
+    for key in ('rms_e1', 'rms_e1_ss', 'max_u', 'rms_v', 'tv_u_ss', 'zeta', 'norm_Wb'):
+        assert case1_20s.metrics[key] == pytest.approx(result.metrics[key], rel=1e-9), key
+
+
+def test_two_sil_runs_of_one_configuration_give_identical_joint_states(domain_id):
+    first = run_sil(CASE1, 2.0, domain_id=domain_id)
+    second = run_sil(CASE1, 2.0, domain_id=domain_id)
+    assert len(first.samples.states) >= 2000
+    assert first.samples.states == second.samples.states
+
+
+def test_sil_in_two_processes_equals_the_offline_simulation(domain_id):
+    result = run_sil(CONFIG / 'case2_deadzone.yaml', 2.0, processes=True, domain_id=domain_id)
+    live, reference = result.samples.trace(), offline('case2_deadzone', 2.0)
+    assert live['t'].size == 2000
+    assert np.max(np.abs(live['y1'] - reference['y1'])) <= 1e-9
+
+
+def test_wall_clock_run_tracks_loosely(domain_id):
+    result = run_sil(CASE1, 3.0, time_mode='wall', domain_id=domain_id)
+    trace = result.samples.trace()
+    assert trace['t'].size > 100 and trace['t'][-1] >= 2.5
+    late = trace['t'] >= 1.5          # after the start-up transient
+    assert np.sqrt(np.mean(trace['e1'][late] ** 2)) < 0.05
