@@ -28,12 +28,23 @@ ROW_KEYS = ('scenario', 'controller', 'control_rate', 'duration') + METRIC_KEYS
 
 
 def config_dir() -> Path:
-    """The scenario files: the source tree's config/, or the installed share/pm_joint_ros/config."""
+    """The scenario files: the source tree's config/, else the installed share/pm_joint_ros/config.
+
+    Installed, the share folder is found through the ament index (colcon), or else under the
+    interpreter's prefix (pip).
+    """
     source = Path(__file__).resolve().parent.parent / 'config'
     if source.is_dir():
         return source
-    installed = Path(sys.prefix) / 'share' / 'pm_joint_ros' / 'config'
-    return installed
+    try:
+        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+        try:
+            return Path(get_package_share_directory('pm_joint_ros')) / 'config'
+        except PackageNotFoundError:
+            pass
+    except ImportError:
+        pass
+    return Path(sys.prefix) / 'share' / 'pm_joint_ros' / 'config'
 
 
 def scenario_path(name_or_path: str) -> Path:
