@@ -26,14 +26,21 @@ def scenario(name: str) -> Scenario:
 
 
 # ROS tests: every test its own domain and context, discovery on this host only (SPEC §8).
+# PM_TEST_DOMAINS=FIRST:COUNT chooses the domain ids, so that suites run side by side on one
+# host stay apart.
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+_FIRST, _COUNT = (int(x) for x in os.environ.get('PM_TEST_DOMAINS', '10:90').split(':'))
 _domains = itertools.count()
+
+
+def new_domain_id() -> int:
+    return _FIRST + next(_domains) % _COUNT
 
 
 @pytest.fixture
 def domain_id() -> int:
-    """A ROS domain of this test's own (pytest-xdist-safe through the process id)."""
-    return 10 + (os.getpid() * 7 + next(_domains)) % 90
+    """A ROS domain of this test's own."""
+    return new_domain_id()
 
 
 @contextlib.contextmanager

@@ -6,7 +6,7 @@ from pm_joint_ros.core.parameters import build_controller, build_plant, build_re
 from pm_joint_ros.core.simulation import simulate
 from pm_joint_ros.sil import run_sil
 
-from conftest import CONFIG, scenario
+from conftest import CONFIG, new_domain_id, scenario
 
 CASE1 = CONFIG / 'case1_deadzone.yaml'
 
@@ -20,7 +20,7 @@ def offline(name: str, duration: float):
 @pytest.fixture(scope='module')
 def case1_20s():
     """20 s of Case 1 with dead-zone, in one process, simulated-time lockstep."""
-    return run_sil(CASE1, 20.0, domain_id=7)
+    return run_sil(CASE1, 20.0, domain_id=new_domain_id())
 
 
 def test_sil_tracks_case1_deadzone_within_2e_3_rad(case1_20s):
