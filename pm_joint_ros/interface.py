@@ -3,8 +3,9 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Optional, Sequence, Tuple
+from typing import Dict, Optional, Sequence, Tuple
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
@@ -59,3 +60,24 @@ def labelled_array(labels: Sequence[str], values: Sequence[float]) -> Float64Mul
     msg.layout.dim = [MultiArrayDimension(label=label, size=1, stride=1) for label in labels]
     msg.data = [float(v) for v in values]
     return msg
+
+
+DIAGNOSTICS = 'diagnostics'
+DIAGNOSTICS_PERIOD = 1.0   # s of wall time between diagnostics messages
+
+
+def diagnostics(node_name: str, stamp, counters: Dict[str, int],
+                problem: str = '') -> DiagnosticArray:
+    """One DiagnosticStatus for ``node_name`` with its counters; WARN with ``problem`` if any."""
+    status = DiagnosticStatus(name=f'pm_joint_ros: {node_name}', hardware_id=JOINT_NAME,
+                              level=DiagnosticStatus.WARN if problem else DiagnosticStatus.OK,
+                              message=problem or 'ok',
+                              values=[KeyValue(key=k, value=str(v)) for k, v in counters.items()])
+    msg = DiagnosticArray(status=[status])
+    msg.header.stamp = stamp
+    return msg
+
+
+def counters_of(msg: DiagnosticArray) -> Dict[str, int]:
+    """The counters of the first status of a diagnostics message (for tests and tools)."""
+    return {kv.key: int(kv.value) for kv in msg.status[0].values}

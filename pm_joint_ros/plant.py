@@ -13,21 +13,22 @@ import math
 import sys
 from typing import Optional
 
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.time import Time
+from diagnostic_msgs.msg import DiagnosticArray
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from .core.model import advance
-from .core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, ParameterError,
-                              build_actuator, build_plant)
+from .core.model import PhysicalPlant
+from .core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_actuator,
+                              build_plant)
 from .core.simulation import period_ns
-from .interface import (ACTUATOR_OUTPUT, JOINT_STATES, STREAM_QOS, VOLTAGE_COMMAND,
-                        joint_state, keep_discovery_local)
+from .interface import (ACTUATOR_OUTPUT, DIAGNOSTICS, DIAGNOSTICS_PERIOD, JOINT_STATES,
+                        STREAM_QOS, VOLTAGE_COMMAND, diagnostics, joint_state)
+from .entry import run_node
 from .ros_parameters import declare, on_change
 
 RESEND_AFTER = 0.2     # s of wall time: re-publish the state if no command came (lockstep)
@@ -47,8 +48,8 @@ class PlantNode(Node):
         self.state = self.setup.initial_state
         self.t_ns = 0                       # simulated time since start
         self.output = self.setup.actuator.output(0.0)
-        self.refused_commands = 0
-        self.clipped_commands = 0
+        self.counters = {'refused_commands': 0, 'clipped_commands': 0, 'command_timeouts': 0,
+                         'pressure_clamped_commands': 0}
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.last_command_wall = self.steady.now()
         self.timed_out = False
@@ -56,6 +57,8 @@ class PlantNode(Node):
 
         self.state_pub = self.create_publisher(JointState, JOINT_STATES, STREAM_QOS)
         self.output_pub = self.create_publisher(Float64, ACTUATOR_OUTPUT, STREAM_QOS)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
+        self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics, clock=self.steady)
         self.create_subscription(Float64, VOLTAGE_COMMAND, self.on_command, STREAM_QOS)
         on_change(self, PLANT_PARAMETERS, self.values, check=build_actuator,
                   apply=self._apply_parameters)
@@ -81,20 +84,24 @@ class PlantNode(Node):
     def on_command(self, msg: Float64) -> None:
         u = msg.data
         if not math.isfinite(u):
-            self.refused_commands += 1
+            self.counters['refused_commands'] += 1
             self.get_logger().warning(
-                f'refused non-finite voltage_command {u} ({self.refused_commands} so far); '
-                'applying 0 V', throttle_duration_sec=WARN_EVERY)
+                f'refused non-finite voltage_command {u} '
+                f"({self.counters['refused_commands']} so far): applying 0 V",
+                throttle_duration_sec=WARN_EVERY)
             u = 0.0
         elif self.setup.actuator.saturate(u) != u:
-            self.clipped_commands += 1
+            self.counters['clipped_commands'] += 1
             self.get_logger().warning(
                 f'voltage_command {u:.4g} V beyond the input limit '
-                f'{self.setup.actuator.limit:g} V is clipped ({self.clipped_commands} so far)',
-                throttle_duration_sec=WARN_EVERY)
+                f"{self.setup.actuator.limit:g} V is clipped "
+                f"({self.counters['clipped_commands']} so far)", throttle_duration_sec=WARN_EVERY)
         if self.sim_mode and not self.awaiting_command:
             return          # lockstep: one command per published state; this one is extra
         self.output = self.setup.actuator.output(u)
+        if isinstance(self.setup.plant, PhysicalPlant) and \
+                self.setup.plant.pressure_clamped(self.output):
+            self.counters['pressure_clamped_commands'] += 1
         self.output_pub.publish(Float64(data=self.output))
         self.last_command_wall = self.steady.now()
         if self.timed_out:
@@ -156,8 +163,10 @@ class PlantNode(Node):
         idle = (now - self.last_command_wall).nanoseconds / 1e9
         if timeout > 0.0 and idle > timeout and not self.timed_out:
             self.timed_out = True
+            self.counters['command_timeouts'] += 1
             self.output = self.setup.actuator.output(0.0)
             self.get_logger().warning(f'no voltage_command for {idle:.2f} s: applying 0 V')
+            self.publish_diagnostics()
         if elapsed > 0.0:
             self.state = advance(self.setup.plant, self.state, self.output, self.t_ns / 1e9,
                                  elapsed, self.setup.integration_step)
@@ -167,23 +176,15 @@ class PlantNode(Node):
                                            self.setup.plant.drive(self.state[0], self.output)))
 
 
+    def publish_diagnostics(self) -> None:
+        problem = 'no voltage_command: applying 0 V' if self.timed_out else ''
+        stamp = Time(nanoseconds=self.t_ns).to_msg() if self.sim_mode else \
+            self.get_clock().now().to_msg()
+        self.diagnostics_pub.publish(diagnostics(self.get_name(), stamp, self.counters, problem))
+
+
 def main(args=None) -> int:
-    keep_discovery_local()
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = PlantNode()
-        rclpy.spin(node)
-    except ParameterError as err:
-        print(f'plant: {err}', file=sys.stderr)
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node('plant', PlantNode, args)
 
 
 if __name__ == '__main__':

@@ -162,7 +162,7 @@ def test_reset_service_puts_the_weights_back(domain_id):
             future = client.call_async(Trigger.Request())
             assert spin_until(executor, future.done)
             assert future.result().success
-            assert controller.resets == 1 and (controller.law.v_b == -0.1).all()
+            assert controller.counters["resets"] == 1 and (controller.law.v_b == -0.1).all()
         finally:
             executor.shutdown()
             plant.destroy_node()

@@ -1,4 +1,4 @@
-"""Every parameter of the plant and the controller, and the one place that turns values into objects.
+"""Every parameter of the plant and the controller, and the one place that turns values into them.
 
 A scenario file is a ROS 2 parameter file (``node: ros__parameters: ...``, with ``/**`` for values
 shared by both nodes). The offline study reads it with :func:`load_scenario`; the nodes declare the
@@ -106,6 +106,9 @@ CONTROLLER_PARAMETERS: Tuple[ParameterSpec, ...] = (
     ParameterSpec('initial_input_weight', 0.1, 'Initial W entries (constant) or their '
                   'half-width (random)', -1e3, 1e3),
     ParameterSpec('seed', 0, 'Seed of the random initialization', 0, 2**31 - 1),
+    ParameterSpec('state_timeout', 0.5, 'Seconds (of the node clock) without a valid '
+                  'joint_states after which the controller stops commanding (publishes 0 V '
+                  'once); 0 disables', 0.0, 3600.0, dynamic=True),
     ParameterSpec('reference', 'sine', 'Reference trajectory theta_d(t): sine, multisine or '
                   'min_jerk_step', choices=('sine', 'multisine', 'min_jerk_step')),
     ParameterSpec('reference_amplitude', 1.0, 'Sine amplitude, rad', 0.0, 10.0),

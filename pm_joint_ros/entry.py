@@ -1,0 +1,48 @@
+"""The ``main`` of every node: init, spin, shut down in ``finally``, user errors in one line."""
+from __future__ import annotations
+
+import sys
+from typing import Callable, List, Optional
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from .core.parameters import ParameterError, read_parameter_file
+from .interface import keep_discovery_local
+
+
+def parameter_files(args: List[str]) -> List[str]:
+    """The files given with ``--params-file`` in a command line."""
+    return [args[i + 1] for i, arg in enumerate(args[:-1]) if arg == '--params-file']
+
+
+def run_node(name: str, make_node: Callable[[], Node], args: Optional[List[str]] = None) -> int:
+    """Run one node until Ctrl-C or shutdown; 0 on a clean end, 2 on a user error.
+
+    Parameter files are checked first, so that a missing or malformed file is said in one line
+    naming it (rcl's own parser would print a long traceback).
+    """
+    argv = sys.argv if args is None else args
+    keep_discovery_local()
+    files = parameter_files(argv)
+    node = None
+    try:
+        for path in files:
+            read_parameter_file(path)
+        rclpy.init(args=argv)
+        try:
+            node = make_node()
+        except ParameterError as err:
+            raise ParameterError(', '.join(files + [str(err)])) from None
+        rclpy.spin(node)
+    except ParameterError as err:
+        print(f'{name}: {err}', file=sys.stderr)
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

@@ -1,0 +1,211 @@
+"""Bad input and faults: nothing crashes, nothing non-finite reaches the valve, all is said."""
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+from pm_joint_ros.controller import ControllerNode
+from pm_joint_ros.core.control_law import AdaptiveController
+from pm_joint_ros.core.reference import ReferenceSample
+from pm_joint_ros.core.safeguard import SafeguardedController
+from pm_joint_ros.interface import counters_of, joint_state
+from pm_joint_ros.plant import PlantNode
+
+from conftest import CONFIG, ros_context, spin_until
+
+CASE1 = CONFIG / 'case1_deadzone.yaml'
+
+
+class Probe:
+    """A test node's view of one plant or controller: what it published, and a way to talk."""
+
+    def __init__(self, node, context):
+        self.node = node
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(node)
+        self.states, self.outputs, self.commands, self.diagnostics = [], [], [], []
+        node.create_subscription(JointState, 'joint_states', self.states.append, 1000)
+        node.create_subscription(Float64, 'actuator_output', self.outputs.append, 1000)
+        node.create_subscription(Float64, 'voltage_command', self.commands.append, 1000)
+        node.create_subscription(DiagnosticArray, 'diagnostics', self.diagnostics.append, 100)
+        self.command_pub = node.create_publisher(Float64, 'voltage_command', 10)
+        self.state_pub = node.create_publisher(JointState, 'joint_states', 10)
+
+    def counter(self, key):
+        return counters_of(self.diagnostics[-1])[key] if self.diagnostics else 0
+
+    def spin_until(self, condition, timeout=30.0):
+        return spin_until(self.executor, condition, timeout)
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+
+def plant_probe(context, *overrides):
+    return Probe(PlantNode(context=context, parameter_overrides=[
+        Parameter('initial_position', value=0.0), Parameter('disturbance_amplitude', value=0.0),
+        *overrides]), context)
+
+
+@pytest.mark.parametrize('bad', [math.nan, math.inf, -math.inf])
+def test_a_non_finite_command_is_refused_and_0_V_applied(domain_id, bad):
+    with ros_context(domain_id, CASE1) as context:
+        probe = plant_probe(context)
+        try:
+            def send():
+                probe.command_pub.publish(Float64(data=bad))
+                return len(probe.outputs) >= 5 and probe.counter('refused_commands') >= 5
+            assert probe.spin_until(send)
+            assert all(o.data == 0.0 for o in probe.outputs)
+            assert probe.states[-1].position[0] == 0.0          # at rest, 0 V: no motion
+            assert probe.node.counters['refused_commands'] >= 5
+        finally:
+            probe.close()
+
+
+def test_a_command_beyond_the_input_limit_is_clipped_and_counted(domain_id):
+    with ros_context(domain_id, CASE1) as context:
+        probe = plant_probe(context, Parameter('input_limit', value=10.0))
+        try:
+            def send():
+                probe.command_pub.publish(Float64(data=50.0))
+                return len(probe.outputs) >= 3
+            assert probe.spin_until(send)
+            assert probe.outputs[-1].data == pytest.approx(6.0)    # sat to 10 V, then 10 - b2
+            assert probe.node.counters['clipped_commands'] >= 3
+        finally:
+            probe.close()
+
+
+def test_without_commands_for_the_timeout_the_plant_applies_0_V_and_resumes(domain_id):
+    with ros_context(domain_id, CASE1) as context:
+        probe = plant_probe(context, Parameter('command_timeout', value=0.2))
+        try:
+            def send(n):
+                def condition():
+                    probe.command_pub.publish(Float64(data=5.0))
+                    return len(probe.outputs) >= n
+                return condition
+            assert probe.spin_until(send(5))
+            assert probe.states[-1].effort[0] == pytest.approx(2.0)    # b0 V = 2 * (5 - 4)
+            assert probe.spin_until(lambda: probe.counter('command_timeouts') == 1)
+            assert probe.diagnostics[-1].status[0].message == 'no voltage_command: applying 0 V'
+            assert probe.spin_until(lambda: probe.states[-1].effort[0] == 0.0)
+            assert probe.spin_until(send(len(probe.outputs) + 5))
+            assert probe.spin_until(lambda: probe.states[-1].effort[0] == pytest.approx(2.0))
+            assert not probe.node.timed_out and probe.node.counters['command_timeouts'] == 1
+        finally:
+            probe.close()
+
+
+def controller_probe(context, *overrides):
+    return Probe(ControllerNode(context=context, parameter_overrides=list(overrides)), context)
+
+
+def test_joint_states_without_the_joint_mismatched_or_non_finite_are_ignored(domain_id):
+    bad = [JointState(name=['elbow'], position=[0.1], velocity=[0.0]),
+           JointState(name=['pm_joint'], position=[0.1], velocity=[]),
+           JointState(name=['pm_joint'], position=[math.nan], velocity=[0.0])]
+    with ros_context(domain_id, CASE1) as context:
+        probe = controller_probe(context)
+        try:
+            def send():
+                for msg in bad:
+                    probe.state_pub.publish(msg)
+                return probe.node.counters['ignored_states'] >= 30
+            assert probe.spin_until(send)
+            assert probe.commands == [] and probe.node.latest is None
+        finally:
+            probe.close()
+
+
+def test_without_valid_state_the_controller_publishes_0_V_once_and_resumes(domain_id):
+    with ros_context(domain_id, CASE1) as context:
+        probe = controller_probe(context, Parameter('state_timeout', value=0.2))
+        stamp = probe.node.get_clock().now().to_msg()
+        state = joint_state(stamp, 0.5, 0.0, 0.0)
+        try:
+            def send():
+                probe.state_pub.publish(state)
+                return len(probe.commands) >= 20
+            assert probe.spin_until(send)
+            assert probe.spin_until(lambda: probe.node.counters['state_timeouts'] == 1)
+            assert probe.spin_until(lambda: probe.commands[-1].data == 0.0)
+            silent = len(probe.commands)
+            assert probe.spin_until(lambda: probe.counter('state_timeouts') == 1)
+            assert len(probe.commands) == silent                  # 0 V once, then nothing
+
+            def send_again():
+                probe.state_pub.publish(state)
+                return len(probe.commands) > silent + 5
+            assert probe.spin_until(send_again)
+            assert not probe.node.stale and probe.commands[-1].data != 0.0
+        finally:
+            probe.close()
+
+
+def test_the_safeguard_resets_non_finite_weights_and_uses_pd_for_that_step():
+    law = AdaptiveController()
+    law.v_a[3] = math.nan
+    guard = SafeguardedController(law)
+    ref = ReferenceSample(0.3, 0.1, -0.4)
+    out = guard.step(0.5, -0.2, ref, 1e-3)
+    assert out.u == pytest.approx(-11.0)            # pd: -Y_d - K_r r = 2.0 - 13.0
+    assert guard.numeric_resets == 1 and np.all(law.v_a == -0.1)
+    assert math.isfinite(guard.step(0.5, -0.2, ref, 1e-3).u) and guard.numeric_resets == 1
+
+
+def test_the_controller_node_never_publishes_a_non_finite_command(domain_id):
+    with ros_context(domain_id, CASE1) as context:
+        plant = PlantNode(context=context, parameter_overrides=[
+            Parameter('time_mode', value='sim')])
+        probe = controller_probe(context, Parameter('use_sim_time', value=True))
+        probe.executor.add_node(plant)
+        try:
+            assert probe.spin_until(lambda: len(probe.commands) >= 100)
+            probe.node.law.w_b[0, 0] = math.inf           # a numeric blow-up, injected
+            assert probe.spin_until(lambda: len(probe.commands) >= 200)
+            assert all(math.isfinite(c.data) for c in probe.commands)
+            assert probe.node.counters['numeric_resets'] == 1
+            assert probe.node.law.weights_finite()
+        finally:
+            probe.close()
+            plant.destroy_node()
+
+
+def run(args, domain_id):
+    return subprocess.run([sys.executable, '-m', *args], capture_output=True, text=True,
+                          timeout=60, env={**os.environ, 'ROS_DOMAIN_ID': str(domain_id)})
+
+
+@pytest.mark.parametrize('module, text, words', [
+    ('plant', None, ['cannot read the scenario file']),
+    ('controller', None, ['cannot read the scenario file']),
+    ('plant', 'plant: {ros__parameters: {b0: 2.0}\n', ['malformed YAML', 'line 2']),
+    ('controller', 'controller:\n  ros__parameters: [\n', ['malformed YAML']),
+    ('plant', 'plant:\n  ros__parameters:\n    deadzone_lower: 1.0\n',
+     ["parameter 'deadzone_lower' = 1.0", '[-1000, 0]']),
+    ('controller', 'controller:\n  ros__parameters:\n    gain_k: 1.0\n',
+     ["unknown parameter 'gain_k'"]),
+])
+def test_a_bad_scenario_file_ends_a_node_with_one_line_naming_it(tmp_path, domain_id, module,
+                                                                 text, words):
+    path = tmp_path / 'scenario.yaml'
+    if text is not None:
+        path.write_text(text)
+    done = run([f'pm_joint_ros.{module}', '--ros-args', '--params-file', str(path)], domain_id)
+    assert done.returncode == 2
+    line = done.stderr.strip()
+    assert '\n' not in line and 'Traceback' not in line
+    assert line.startswith(f'{module}: ') and str(path) in line
+    for word in words:
+        assert word in line
