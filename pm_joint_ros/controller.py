@@ -33,7 +33,8 @@ from .core.safeguard import SafeguardedController
 from .core.simulation import period_ns
 from .entry import run_node
 from .interface import (CONTROLLER_STATE, CONTROLLER_STATE_LABELS, DIAGNOSTICS,
-                        DIAGNOSTICS_PERIOD, JOINT_STATES, REFERENCE, STREAM_QOS, VOLTAGE_COMMAND,
+                        DIAGNOSTICS_PERIOD, JOINT_STATES, LATEST_QOS, REFERENCE, STREAM_QOS,
+                        VOLTAGE_COMMAND,
                         diagnostics, joint_state, labelled_array, read_joint)
 from .ros_parameters import declare, on_change
 
@@ -66,7 +67,7 @@ class ControllerNode(Node):
         self.reference_pub = self.create_publisher(JointState, REFERENCE, STREAM_QOS)
         self.state_pub = self.create_publisher(Float64MultiArray, CONTROLLER_STATE, STREAM_QOS)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
-        self.create_subscription(JointState, JOINT_STATES, self.on_joint_states, STREAM_QOS)
+        self.create_subscription(JointState, JOINT_STATES, self.on_joint_states, LATEST_QOS)
         self.create_service(Trigger, '~/reset', self.on_reset)
         self.create_timer(self.dt, self.on_tick)
         self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics,
@@ -116,8 +117,8 @@ class ControllerNode(Node):
             return
         if self.sim_time:
             self._serve_if_due()
-        elif self.latest is not None:
-            self.serve(self.latest)
+        elif self.latest is not None and self.latest[0] > self.served_ns:
+            self.serve(self.latest)      # each state once: a repeat would adapt twice on it
 
     def _state_timed_out(self) -> bool:
         """No valid state for state_timeout: publish 0 V once, warn once, and wait."""

@@ -21,6 +21,8 @@ CONTROLLER_STATE_LABELS = ('e1', 'e2', 'r', 'u_dc', 'u_dl', 'u_dr', 'g_hat', 'ze
 
 # Reliable and deep enough that a monitor or a recorder keeps every message of a fast run.
 STREAM_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+# What a control loop reads: only the newest message matters, a backlog would be a delay.
+LATEST_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
 
 
 def keep_discovery_local() -> None:

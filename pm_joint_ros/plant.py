@@ -27,7 +27,7 @@ from .core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_act
                               build_plant)
 from .core.simulation import period_ns
 from .interface import (ACTUATOR_OUTPUT, DIAGNOSTICS, DIAGNOSTICS_PERIOD, JOINT_STATES,
-                        STREAM_QOS, VOLTAGE_COMMAND, diagnostics, joint_state)
+                        LATEST_QOS, STREAM_QOS, VOLTAGE_COMMAND, diagnostics, joint_state)
 from .entry import run_node
 from .ros_parameters import declare, on_change
 
@@ -59,7 +59,7 @@ class PlantNode(Node):
         self.output_pub = self.create_publisher(Float64, ACTUATOR_OUTPUT, STREAM_QOS)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
         self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics, clock=self.steady)
-        self.create_subscription(Float64, VOLTAGE_COMMAND, self.on_command, STREAM_QOS)
+        self.create_subscription(Float64, VOLTAGE_COMMAND, self.on_command, LATEST_QOS)
         on_change(self, PLANT_PARAMETERS, self.values, check=build_actuator,
                   apply=self._apply_parameters)
         if self.sim_mode:

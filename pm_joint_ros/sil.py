@@ -127,7 +127,8 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
             executor.add_node(node)
         started = time.monotonic()
         last_report = 0.0
-        while monitor.samples.instants() < expected:
+        while monitor.samples.instants() < expected or (
+                time_mode == 'sim' and len(monitor.samples.outputs) < expected):
             executor.spin_once(timeout_sec=0.1)
             _check_children(children)
             simulated = monitor.samples.instants() / scenario.control_rate

@@ -131,23 +131,19 @@ def test_joint_states_without_the_joint_mismatched_or_non_finite_are_ignored(dom
 def test_without_valid_state_the_controller_publishes_0_V_once_and_resumes(domain_id):
     with ros_context(domain_id, CASE1) as context:
         probe = controller_probe(context, Parameter('state_timeout', value=0.2))
-        stamp = probe.node.get_clock().now().to_msg()
-        state = joint_state(stamp, 0.5, 0.0, 0.0)
         try:
-            def send():
-                probe.state_pub.publish(state)
-                return len(probe.commands) >= 20
-            assert probe.spin_until(send)
+            def send(enough):
+                """Publish a fresh state: the controller serves each stamp once."""
+                probe.state_pub.publish(joint_state(probe.node.get_clock().now().to_msg(),
+                                                    0.5, 0.0, 0.0))
+                return len(probe.commands) >= enough
+            assert probe.spin_until(lambda: send(20))
             assert probe.spin_until(lambda: probe.node.counters['state_timeouts'] == 1)
             assert probe.spin_until(lambda: probe.commands[-1].data == 0.0)
             silent = len(probe.commands)
             assert probe.spin_until(lambda: probe.counter('state_timeouts') == 1)
             assert len(probe.commands) == silent                  # 0 V once, then nothing
-
-            def send_again():
-                probe.state_pub.publish(state)
-                return len(probe.commands) > silent + 5
-            assert probe.spin_until(send_again)
+            assert probe.spin_until(lambda: send(silent + 5))
             assert not probe.node.stale and probe.commands[-1].data != 0.0
         finally:
             probe.close()

@@ -155,9 +155,10 @@ def test_controller_state_is_labelled(domain_id):
 def test_reset_service_puts_the_weights_back(domain_id):
     with ros_context(domain_id, CASE1) as context:
         plant, controller, executor = lockstep_pair(context)
-        client = plant.create_client(Trigger, '/controller/reset')
+        client = controller.create_client(Trigger, '/controller/reset')
         try:
             assert spin_until(executor, lambda: controller.law.zeta > 0.1)
+            executor.remove_node(plant)          # no new state: the weights change only by reset
             assert client.wait_for_service(timeout_sec=10)
             future = client.call_async(Trigger.Request())
             assert spin_until(executor, future.done)

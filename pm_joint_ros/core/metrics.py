@@ -42,7 +42,8 @@ def compute_metrics(t: Sequence[float], e1: Sequence[float], u: Sequence[float],
                     diverged_at: Optional[float] = None) -> Dict[str, object]:
     """Metrics of one run from its samples at the control instants.
 
-    For a diverged run the samples are those before divergence, all finite.
+    ``v`` may hold fewer samples than ``t`` (its metrics are over the whole run). For a diverged
+    run the samples are those before divergence, all finite.
     """
     t, e1, u, v = (np.asarray(a, dtype=float) for a in (t, e1, u, v))
     ss = t >= STEADY_STATE_START

@@ -1,9 +1,12 @@
 """A run as it went over the topics, put back together: the same trace and metrics as offline.
 
 The controller stamps each ``reference`` with the stamp of the ``joint_states`` it served, and
-publishes one ``voltage_command`` per reference; the plant publishes one ``actuator_output`` per
-command applied. So the k-th reference, command and output belong to one control instant, and
-the state of that instant is the one with the reference's stamp.
+publishes one ``voltage_command`` per reference. So the k-th reference and command belong to one
+control instant, and the state of that instant is the one with the reference's stamp. In lockstep
+the plant applies every command and publishes one ``actuator_output`` for each, so the k-th
+output belongs to that instant too; in wall-clock time it applies only the newest command and
+outputs may be fewer: the trace then pads ``v`` with NaN, and the metrics of ``v`` use every
+output received.
 """
 from __future__ import annotations
 
@@ -28,8 +31,8 @@ class RunSamples:
     controller_state: Dict[str, float] = field(default_factory=dict)     # the latest
 
     def instants(self) -> int:
-        """Control instants complete so far: reference, command, output and state all in."""
-        n = min(len(self.references), len(self.commands), len(self.outputs))
+        """Control instants complete so far: reference, command and state all in."""
+        n = min(len(self.references), len(self.commands))
         while n and self.references[n - 1][0] not in self.states:
             n -= 1
         return n
@@ -43,7 +46,8 @@ class RunSamples:
                  'y1': y[:, 0] if n else np.zeros(0), 'y2': y[:, 1] if n else np.zeros(0),
                  'theta_d': np.array([pos for _, pos, _ in refs]),
                  'dtheta_d': np.array([vel for _, _, vel in refs]),
-                 'u': np.array(self.commands[:n]), 'v': np.array(self.outputs[:n])}
+                 'u': np.array(self.commands[:n]),
+                 'v': np.array(self.outputs[:n] + [np.nan] * (n - len(self.outputs[:n])))}
         trace['e1'] = trace['y1'] - trace['theta_d']
         return trace
 
@@ -51,5 +55,5 @@ class RunSamples:
         trace = self.trace()
         norms = {key: self.controller_state.get(key) for key in
                  ('norm_Va', 'norm_Vb', 'norm_Wb', 'zeta')}
-        return compute_metrics(trace['t'], trace['e1'], trace['u'], trace['v'], norms,
+        return compute_metrics(trace['t'], trace['e1'], trace['u'], self.outputs, norms,
                                diverged_at)

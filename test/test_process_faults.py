@@ -1,0 +1,131 @@
+"""Node processes die and come back in a wall-clock run: the others keep working.
+
+These runs use the physical joint (config/physical.yaml): like a real antagonistic pair it rests
+near theta = 0 on 0 V. The paper's normalized cases are open-loop unstable (g = d1 y1 + d2 y2 has
+a pole at +0.78 rad/s in Case 1), so on the plant's safe 0 V their joint drifts away exponentially
+while no controller runs, and how far it gets depends on how long a new one takes to start.
+"""
+import os
+import signal
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.executors import SingleThreadedExecutor
+
+from pm_joint_ros.interface import counters_of
+from pm_joint_ros.sil import SilMonitor
+
+from conftest import CONFIG, ros_context, spin_until
+
+SCENARIO = CONFIG / 'physical.yaml'
+RATE = 500.0        # Hz: control and state publish rate, a lighter load than 1 kHz on 2 cores
+TRACKING = 0.01     # rad: RMS of e1 over 1 s that counts as tracking (offline at 500 Hz: 6.6e-4)
+
+
+def start(module, domain_id, *params):
+    args = [sys.executable, '-m', f'pm_joint_ros.{module}', '--ros-args', '--params-file',
+            str(SCENARIO), '-p', f'control_rate:={RATE}', '-p', f'publish_rate:={RATE}']
+    for p in params:
+        args += ['-p', p]
+    return subprocess.Popen(args, env={**os.environ, 'ROS_DOMAIN_ID': str(domain_id)},
+                            start_new_session=True, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+
+
+def kill(child):
+    if child.poll() is None:
+        os.killpg(child.pid, signal.SIGKILL)
+    child.wait()
+
+
+class Watcher(SilMonitor):
+    """The run monitor, plus the latest diagnostics of each node."""
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.counters = {}
+        self.create_subscription(DiagnosticArray, 'diagnostics', self.on_diagnostics, 100)
+
+    def on_diagnostics(self, msg):
+        self.counters[msg.status[0].name.split(': ')[-1]] = counters_of(msg)
+
+    def counter(self, node, key):
+        return self.counters.get(node, {}).get(key, 0)
+
+    def tracking(self, last=1.0):
+        """Whether the RMS of e1 over the last ``last`` s of control instants is under TRACKING.
+
+        Instants whose state this (busy) listener missed are left out; most must be there.
+        Only the newest references are looked at, so that this check, made after every
+        callback, stays cheap however long the run. What was judged is kept in ``self.judged``
+        for the failure message.
+        """
+        refs = self.samples.references[-int(2 * last * RATE):]
+        if len(refs) < 10 or (refs[-1][0] - refs[0][0]) / 1e9 < last:
+            self.judged = f'{len(refs)} control instants seen'
+            return False
+        newest = refs[-1][0]
+        recent = [(stamp, theta_d) for stamp, theta_d, _ in refs if newest - stamp <= last * 1e9]
+        e1 = np.array([self.samples.states[stamp][0] - theta_d for stamp, theta_d in recent
+                       if stamp in self.samples.states])
+        rms = float(np.sqrt(np.mean(e1 ** 2))) if e1.size else np.nan
+        self.judged = (f'RMS e1 {rms:.3g} rad over {e1.size} of {len(recent)} instants; '
+                       f'counters {self.counters}')
+        return e1.size > len(recent) / 2 and rms < TRACKING
+
+
+@pytest.fixture
+def watched(domain_id):
+    children = []
+    with ros_context(domain_id) as context:
+        watcher = Watcher(context=context)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(watcher)
+        try:
+            yield watcher, executor, children
+        finally:
+            for child in children:
+                kill(child)
+            executor.shutdown()
+            watcher.destroy_node()
+
+
+def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(watched, domain_id):
+    watcher, executor, children = watched
+    plant = start('plant', domain_id, 'command_timeout:=0.3')
+    controller = start('controller', domain_id)
+    children += [plant, controller]
+    assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
+    kill(controller)
+    states = len(watcher.samples.states)
+    assert spin_until(executor, lambda: watcher.counter('plant', 'command_timeouts') == 1)
+    assert spin_until(executor, lambda: len(watcher.samples.states) > states + 100)
+    assert plant.poll() is None
+    commands = len(watcher.samples.commands)
+    children.append(start('controller', domain_id))
+    assert spin_until(executor, lambda: len(watcher.samples.commands) > commands + 100)
+    watcher.samples.references.clear()    # judge the new controller on its own instants
+    watcher.samples.commands.clear()
+    watcher.samples.outputs.clear()
+    assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
+
+
+def test_killed_plant_stops_the_controller_and_a_new_plant_tracks(watched, domain_id):
+    watcher, executor, children = watched
+    plant = start('plant', domain_id)
+    controller = start('controller', domain_id, 'state_timeout:=0.3')
+    children += [plant, controller]
+    assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
+    kill(plant)
+    assert spin_until(executor, lambda: watcher.counter('controller', 'state_timeouts') == 1)
+    assert spin_until(executor, lambda: watcher.samples.commands[-1] == 0.0)
+    assert controller.poll() is None
+    children.append(start('plant', domain_id))
+    commands = len(watcher.samples.commands)
+    assert spin_until(executor, lambda: len(watcher.samples.commands) > commands + 100)
+    for kept in (watcher.samples.references, watcher.samples.commands, watcher.samples.outputs):
+        kept.clear()
+    assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
