@@ -26,6 +26,7 @@ setup(
             'controller = pm_joint_ros.controller:main',
             'sil = pm_joint_ros.sil:main',
             'study = pm_joint_ros.study:main',
+            'bench = pm_joint_ros.bench:main',
         ],
     },
 )

@@ -115,10 +115,10 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
         monitor = SilMonitor(context=context)
         nodes.append(monitor)
         if processes:
-            children.append(_start_node('controller', scenario_file, overrides['controller'],
+            children.append(start_node('controller', scenario_file, overrides['controller'],
                                         domain_id))
             _spin_until(executor, monitor, monitor.controller_is_up, 'the controller process')
-            children.append(_start_node('plant', scenario_file, overrides['plant'], domain_id))
+            children.append(start_node('plant', scenario_file, overrides['plant'], domain_id))
         else:
             nodes.append(ControllerNode(context=context,
                                         parameter_overrides=overrides['controller']))
@@ -141,7 +141,7 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
         interrupted = True
     finally:
         wall = time.monotonic() - started
-        _stop_children(children)
+        stop_children(children)
         executor.shutdown()
         for node in nodes:
             node.destroy_node()
@@ -161,7 +161,8 @@ def _spin_until(executor, node: Node, condition, what: str) -> None:
     executor.remove_node(node)
 
 
-def _start_node(name: str, scenario_file: Path, overrides, domain_id: Optional[int]):
+def start_node(name: str, scenario_file: Path, overrides, domain_id: Optional[int]):
+    """Start a node as its own process (``python -m pm_joint_ros.NAME``), in its own group."""
     args = [sys.executable, '-m', f'pm_joint_ros.{name}', '--ros-args', '--params-file',
             str(scenario_file)]
     for p in overrides:
@@ -179,7 +180,7 @@ def _check_children(children: Sequence[subprocess.Popen]) -> None:
             raise RuntimeError(f'{child.args[2]} exited with status {child.returncode}')
 
 
-def _stop_children(children: Sequence[subprocess.Popen]) -> None:
+def stop_children(children: Sequence[subprocess.Popen]) -> None:
     """SIGINT to each child's process group (SPEC §8), then SIGKILL if it lingers."""
     for child in children:
         if child.poll() is None:
