@@ -395,8 +395,9 @@ def format_report(report: Dict[str, object]) -> str:
                              f"{r['plant_us']:.1f} | {r['rest_us']:.0f} |")
         lines.append('')
     if 'wall' in report:
-        lines += [f'| wall clock, two processes, {WALL_SCENARIO} | achieved Hz | period error ms: median / p99 / '
-                  'max | late > half a period |', '|---|---|---|---|']
+        lines += [f'| wall clock, two processes, {WALL_SCENARIO} | achieved Hz | '
+                  'period error ms: median / p99 / max | late > half a period |',
+                  '|---|---|---|---|']
         lines += [f"| {r['control_rate']:g} Hz | {r['achieved_rate']:.0f} | "
                   f"{r['period_error_ms_median']:.3f} / {r['period_error_ms_p99']:.2f} / "
                   f"{r['period_error_ms_max']:.1f} | {100 * r['late_share']:.1f} % |"

@@ -147,6 +147,7 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
             node.destroy_node()
         rclpy.try_shutdown(context=context)
     samples = monitor.samples
+    samples.keep(expected)       # the run is its duration, though a process may go one further
     simulated = samples.instants() / scenario.control_rate
     return SilResult(samples, samples.metrics(), wall, simulated, interrupted)
 

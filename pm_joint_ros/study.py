@@ -67,7 +67,8 @@ def controller_for(scenario: Scenario, name: str):
     preset = name if name in PRESETS else 'default'
     law = {'pd': Law.PD, 'nn_no_compensator': Law.NN_NO_COMPENSATOR,
            'oracle_inverse': Law.NN_NO_COMPENSATOR}.get(name, Law.ADAPTIVE_NN)
-    gains = {field: getattr(PRESETS[preset], field) for field in PRESETS[preset].__dataclass_fields__}
+    gains = {field: getattr(PRESETS[preset], field)
+             for field in PRESETS[preset].__dataclass_fields__}
     controller: AdaptiveController = build_controller(
         {**scenario.controller, **gains, 'law': law.value, 'preset': preset})
     if name == 'oracle_inverse':

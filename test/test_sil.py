@@ -58,7 +58,8 @@ def test_sil_in_two_processes_equals_the_offline_simulation(domain_id):
 
 
 def test_wall_clock_run_tracks_loosely(domain_id):
-    result = run_sil(CASE1, 3.0, time_mode='wall', domain_id=domain_id)
+    """The physical joint: valve-limited and at rest on 0 V, so late periods cannot run it away."""
+    result = run_sil(CONFIG / 'physical.yaml', 3.0, time_mode='wall', domain_id=domain_id)
     trace = result.samples.trace()
     assert trace['t'].size > 100 and trace['t'][-1] >= 2.5
     late = trace['t'] >= 1.5          # after the start-up transient

@@ -133,6 +133,7 @@ class AdaptiveController:
         n, m = self.structure.hidden_dynamics, self.structure.hidden_compensator
         self._psi_a = np.ones(n + 1)
         self._psi_b = np.ones(m + 1)
+        self._z_b = np.zeros(m)
         self._y1 = np.ones(3)
         self._y2 = np.ones(5)
 
@@ -172,7 +173,9 @@ class AdaptiveController:
         y_in1[0] = y1
         y_in1[1] = y2
         psi_a = self._psi_a
-        psi_a[:-1] = sigmoid(np.dot(y_in1, self.w_a))
+        hidden_a = psi_a[:-1]                       # a view: Psi's hidden units, set in place
+        np.dot(y_in1, self.w_a, out=hidden_a)
+        sigmoid(hidden_a, out=hidden_a)
         g_hat = float(np.dot(self.v_a, psi_a))
         u_dc = -g_hat - y_d - g.feedback_gain * r                           # (13)
 
@@ -185,10 +188,9 @@ class AdaptiveController:
         y_in2[1] = r / g.alpha
         y_in2[2] = g.xi
         y_in2[3] = norm_wb + norm_vb
-        z_b = np.dot(y_in2, w_b)
-        s_b = sigmoid(z_b)
+        z_b = np.dot(y_in2, w_b, out=self._z_b)
         psi_b = self._psi_b
-        psi_b[:-1] = s_b
+        s_b = sigmoid(z_b, out=psi_b[:-1])
         u_dl = float(np.dot(v_b, psi_b)) if self.compensates else 0.0      # (16)
 
         # robust term
@@ -204,13 +206,13 @@ class AdaptiveController:
         self.v_a += (dt * g.rate_va * r) * psi_a
         if self.compensates:
             ds = s_b * (1.0 - s_b)                  # Psi_b' = [diag(ds); 0]
-            grad_wb = np.outer(y_in2, v_b[:-1] * ds)   # Y2 V_b^T Psi_b', from V_b before (17)
+            grad_wb = v_b[:-1] * ds                 # V_b^T Psi_b', from V_b before (17)
             step_vb = dt * g.rate_vb * r
             v_b *= 1.0 - dt * g.rate_vb * g.leak_vb                        # (17)
             v_b += step_vb * psi_b
             v_b[:-1] -= step_vb * (ds * z_b)        # - Psi_b' W_b^T Y2
             w_b *= 1.0 - dt * g.rate_wb * g.leak_wb                        # (18)
-            w_b += (dt * g.rate_wb * r) * grad_wb
+            w_b += ((dt * g.rate_wb * r) * y_in2)[:, None] * grad_wb       # Y2 V_b^T Psi_b'
         self.zeta += dt * g.rate_zeta * (r * p * th - g.leak_zeta * self.zeta)  # (23)
         return ControlOutput(u, e1, e2, r, u_dc, u_dl, u_dr, g_hat)
 

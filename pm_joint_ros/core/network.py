@@ -1,12 +1,23 @@
 """The three-layer sigmoid network of Sec. II-C: Psi(z) = [sigma(z_1) ... sigma(z_n), 1]."""
 from __future__ import annotations
 
+from typing import Optional
+
 import numpy as np
 
 
-def sigmoid(z: np.ndarray) -> np.ndarray:
-    """sigma(z) = 1 / (1 + e^-z), the reading of III-B used everywhere (SPEC §4)."""
-    return 1.0 / (1.0 + np.exp(-z))
+def sigmoid(z: np.ndarray, out: Optional[np.ndarray] = None) -> np.ndarray:
+    """sigma(z) = 1 / (1 + e^-z), the reading of III-B used everywhere (SPEC §4).
+
+    With ``out`` (which may be ``z`` itself) it is computed in place, without temporaries: the
+    control step calls it twice per period.
+    """
+    if out is None:
+        return 1.0 / (1.0 + np.exp(-z))
+    np.negative(z, out=out)
+    np.exp(out, out=out)
+    out += 1.0
+    return np.reciprocal(out, out=out)
 
 
 def activation(z: np.ndarray) -> np.ndarray:

@@ -37,6 +37,10 @@ class RunSamples:
             n -= 1
         return n
 
+    def keep(self, instants: int) -> None:
+        """Drop what came after the first ``instants`` control instants (a run's end)."""
+        del self.references[instants:], self.commands[instants:], self.outputs[instants:]
+
     def trace(self) -> Dict[str, np.ndarray]:
         n = self.instants()
         refs = self.references[:n]
