@@ -6,11 +6,13 @@ import time
 from pathlib import Path
 from typing import Callable, Iterator, Optional
 
+import numpy as np
 import pytest
 import rclpy
 from rclpy.context import Context
 
 from pm_joint_ros.core.parameters import Scenario, load_scenario
+from pm_joint_ros.study import run
 
 CONFIG = Path(__file__).resolve().parent.parent / 'config'
 
@@ -23,6 +25,25 @@ def scenarios() -> dict:
 
 def scenario(name: str) -> Scenario:
     return load_scenario(CONFIG / f'{name}.yaml')
+
+
+def run_cache(scenarios: dict, duration: float) -> Callable:
+    """``get(name, controller='default', rate=None)``: an offline run of ``duration`` s, once."""
+    cache = {}
+
+    def get(name: str, controller: str = 'default', rate: Optional[float] = None):
+        key = (name, controller, rate)
+        if key not in cache:
+            cache[key] = run(scenarios[name], controller, duration, rate)
+        return cache[key]
+    return get
+
+
+def rms_between(trace: dict, start: float, end: float) -> float:
+    """RMS of e1 over start <= t < end of a run's trace."""
+    t, e1 = trace['t'], trace['e1']
+    window = (t >= start) & (t < end)
+    return float(np.sqrt(np.mean(e1[window] ** 2)))
 
 
 # ROS tests: every test its own domain and context, discovery on this host only (SPEC §8).
