@@ -13,7 +13,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
     ],
-    install_requires=['setuptools', 'numpy', 'PyYAML', 'matplotlib'],
+    install_requires=['setuptools', 'numpy', 'PyYAML', 'matplotlib', 'rosbags'],
     zip_safe=True,
     maintainer='pm_joint_ros developers',
     maintainer_email='pm-joint-ros@example.org',
@@ -27,6 +27,8 @@ setup(
             'sil = pm_joint_ros.sil:main',
             'study = pm_joint_ros.study:main',
             'bench = pm_joint_ros.bench:main',
+            'record = pm_joint_ros.record:main',
+            'plot = pm_joint_ros.plot:main',
         ],
     },
 )

@@ -16,6 +16,7 @@ VOLTAGE_COMMAND = 'voltage_command'
 ACTUATOR_OUTPUT = 'actuator_output'
 REFERENCE = 'reference'
 CONTROLLER_STATE = 'controller_state'
+CLOCK = '/clock'
 CONTROLLER_STATE_LABELS = ('e1', 'e2', 'r', 'u_dc', 'u_dl', 'u_dr', 'g_hat', 'zeta',
                            'norm_Va', 'norm_Vb', 'norm_Wb')
 

@@ -1,73 +1,56 @@
 """Entry script: a whole SIL run of a scenario, plant and controller over real ROS 2 topics.
 
     sil SCENARIO.yaml [--duration SECONDS] [--out DIR] [--processes] [--time-mode sim|wall]
-        [--real-time-factor X]
+        [--real-time-factor X] [--record [--storage mcap|sqlite3]]
 
 By default plant and controller run in this process on one SingleThreadedExecutor, in simulated
 time, in lockstep, as fast as they go; ``--processes`` starts each as its own process, as a launch
-file would. A monitor node listens to the topics; at the end (or on Ctrl-C, with the results so
-far) the metrics of SPEC §5, computed from what went over the topics, are printed and written to
-``metrics.json`` in the output folder.
+file would. A monitor node listens to the topics; at the end (or on Ctrl-C or SIGTERM, with the
+results so far) the metrics of SPEC §5, computed from what went over the topics, are printed and
+the run folder is written: ``metrics.json``, ``figures/run.png``, ``report.md`` and, with
+``--record``, the bag ``bag/`` that a recorder node wrote during the run.
 """
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import signal
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence
 
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.time import Time
-from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64, Float64MultiArray
 
+from .bag import STORAGES, BagError
 from .controller import ControllerNode
 from .core.parameters import ParameterError, load_scenario
 from .core.run_samples import RunSamples
-from .interface import (ACTUATOR_OUTPUT, CONTROLLER_STATE, JOINT_STATES, REFERENCE,
-                        STREAM_QOS, VOLTAGE_COMMAND, keep_discovery_local, read_joint)
+from .interface import REFERENCE, STREAM_QOS, VOLTAGE_COMMAND, keep_discovery_local
 from .plant import PlantNode
+from .record import RecorderNode
+from .report import write_run_folder
+from .run_topics import RunCollector
 from .study import format_table, scenario_path
 
 STARTUP_TIMEOUT = 30.0    # s of wall time for the nodes to find each other
 
 
 class SilMonitor(Node):
-    """Listens to every topic of the run and keeps it as RunSamples."""
+    """Listens to every topic of the run and keeps it as RunSamples, with counts per topic."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__('sil_monitor', **kwargs)
-        self.samples = RunSamples()
-        self.create_subscription(JointState, JOINT_STATES, self.on_state, STREAM_QOS)
-        self.create_subscription(JointState, REFERENCE, self.on_reference, STREAM_QOS)
-        self.create_subscription(Float64, VOLTAGE_COMMAND,
-                                 lambda m: self.samples.commands.append(m.data), STREAM_QOS)
-        self.create_subscription(Float64, ACTUATOR_OUTPUT,
-                                 lambda m: self.samples.outputs.append(m.data), STREAM_QOS)
-        self.create_subscription(Float64MultiArray, CONTROLLER_STATE, self.on_controller_state,
-                                 STREAM_QOS)
-
-    def on_state(self, msg: JointState) -> None:
-        joint, _ = read_joint(msg)
-        if joint is not None:
-            self.samples.states[Time.from_msg(msg.header.stamp).nanoseconds] = joint[:2]
-
-    def on_reference(self, msg: JointState) -> None:
-        self.samples.references.append((Time.from_msg(msg.header.stamp).nanoseconds,
-                                        msg.position[0], msg.velocity[0]))
-
-    def on_controller_state(self, msg: Float64MultiArray) -> None:
-        self.samples.controller_state = {d.label: v for d, v in zip(msg.layout.dim, msg.data)}
+        self.collector = RunCollector()
+        self.samples = self.collector.samples
+        for topic, (msg_type, callback) in self.collector.handlers().items():
+            self.create_subscription(msg_type, topic, callback, STREAM_QOS)
 
     def controller_is_up(self) -> bool:
         return self.count_publishers(REFERENCE) > 0 and self.count_publishers(VOLTAGE_COMMAND) > 0
@@ -80,6 +63,8 @@ class SilResult:
     wall_time: float
     simulated_time: float
     interrupted: bool = False
+    counts: Dict[str, int] = field(default_factory=dict)   # messages the monitor got per topic
+    bag: Optional[Path] = None
 
     @property
     def real_time_factor(self) -> float:
@@ -98,8 +83,13 @@ def node_overrides(time_mode: str, real_time_factor: float, subscribers: int):
 def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
             processes: bool = False, real_time_factor: float = 0.0,
             domain_id: Optional[int] = None,
-            progress: Optional[Callable[[float, float], None]] = None) -> SilResult:
-    """One whole run; returns what the monitor saw. Ctrl-C ends it with the results so far."""
+            progress: Optional[Callable[[float, float], None]] = None,
+            bag: Optional[Path] = None, storage: str = 'mcap') -> SilResult:
+    """One whole run; returns what the monitor saw. Ctrl-C ends it with the results so far.
+
+    With ``bag``, a recorder writes the run there (``storage`` mcap or sqlite3); the plant
+    then waits for it as a third listener before the first step, so the bag holds every message.
+    """
     scenario = load_scenario(scenario_file)
     expected = int(round(duration * scenario.control_rate))
     context = Context()
@@ -108,12 +98,18 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
     executor = SingleThreadedExecutor(context=context)
     nodes: List[Node] = []
     children: List[subprocess.Popen] = []
-    overrides = node_overrides(time_mode, real_time_factor, subscribers=2)
+    overrides = node_overrides(time_mode, real_time_factor, subscribers=3 if bag else 2)
     interrupted = False
+    recorder: Optional[RecorderNode] = None
     started = time.monotonic()
     try:
         monitor = SilMonitor(context=context)
         nodes.append(monitor)
+        if bag is not None:
+            recorder = RecorderNode(context=context, parameter_overrides=[
+                Parameter('output', value=str(bag)), Parameter('storage', value=storage),
+                *overrides['controller']])
+            nodes.append(recorder)
         if processes:
             children.append(start_node('controller', scenario_file, overrides['controller'],
                                         domain_id))
@@ -137,11 +133,13 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
                 progress(simulated, time.monotonic() - started)
             if time_mode == 'wall' and time.monotonic() - started > duration + STARTUP_TIMEOUT:
                 break
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, ExternalShutdownException):
         interrupted = True
     finally:
         wall = time.monotonic() - started
         stop_children(children)
+        if recorder is not None and context.ok():
+            _drain(executor, nodes, monitor, recorder)
         executor.shutdown()
         for node in nodes:
             node.destroy_node()
@@ -149,7 +147,29 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
     samples = monitor.samples
     samples.keep(expected)       # the run is its duration, though a process may go one further
     simulated = samples.instants() / scenario.control_rate
-    return SilResult(samples, samples.metrics(), wall, simulated, interrupted)
+    return SilResult(samples, samples.metrics(), wall, simulated, interrupted,
+                     dict(monitor.collector.counts), bag)
+
+
+def _drain(executor, nodes: Sequence[Node], monitor: SilMonitor,
+           recorder: RecorderNode) -> None:
+    """Stop the run's producers, then spin until the recorder has what the monitor has.
+
+    Both listen reliably, so once nothing new arrives for a spin the bag holds every message
+    the metrics were computed from.
+    """
+    for node in nodes:
+        if node is not monitor and node is not recorder:
+            executor.remove_node(node)
+    deadline = time.monotonic() + STARTUP_TIMEOUT
+    seen = None
+    while time.monotonic() < deadline:
+        counts = (dict(monitor.collector.counts), recorder.bag.counts())
+        if counts == seen and all(counts[1].get(recorder.resolve_topic_name(topic), 0) >= n
+                                  for topic, n in counts[0].items()):
+            return
+        seen = counts
+        executor.spin_once(timeout_sec=0.05)
 
 
 def _spin_until(executor, node: Node, condition, what: str) -> None:
@@ -205,6 +225,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--time-mode', choices=('sim', 'wall'), default='sim')
     parser.add_argument('--real-time-factor', type=float, default=0.0,
                         help='sim mode: simulated seconds per wall second (0: as fast as it goes)')
+    parser.add_argument('--record', action='store_true', help='record the run to OUT/bag')
+    parser.add_argument('--storage', choices=tuple(STORAGES), default='mcap',
+                        help='bag storage with --record (default: mcap)')
     args = parser.parse_args(argv)
     if not args.duration > 0:
         parser.error('--duration must be > 0')
@@ -216,6 +239,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f'sil: {err}', file=sys.stderr)
         return 2
     out = args.out or Path('results') / 'sil' / scenario.name
+    bag = out / 'bag' if args.record else None
+    if bag is not None and bag.exists():
+        print(f'sil: {bag} exists already; remove it or choose another --out', file=sys.stderr)
+        return 2
 
     def progress(simulated: float, wall: float) -> None:
         print(f'\r  t = {simulated:5.1f} / {args.duration:g} s   '
@@ -225,20 +252,20 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         result = run_sil(path, args.duration, time_mode=args.time_mode,
                          processes=args.processes, real_time_factor=args.real_time_factor,
-                         progress=progress)
-    except (ParameterError, RuntimeError) as err:
+                         progress=progress, bag=bag, storage=args.storage)
+    except (ParameterError, RuntimeError, BagError) as err:
         print(f'\nsil: {err}', file=sys.stderr)
         return 2
     print(file=sys.stderr)
     row = {'scenario': scenario.name, 'controller': str(scenario.controller['law']),
            'control_rate': scenario.control_rate, 'duration': result.simulated_time,
            **result.metrics}
-    out.mkdir(parents=True, exist_ok=True)
-    (out / 'metrics.json').write_text(json.dumps(row, indent=2) + '\n')
+    summary = (f"{'interrupted: ' if result.interrupted else ''}{result.simulated_time:g} s "
+               f'simulated in {result.wall_time:.1f} s ({result.real_time_factor:.2f}x real time)')
+    report = write_run_folder(out, row, result.samples.trace(), path, bag, summary + '.')
     print(format_table([row]))
-    print(f"\n{'interrupted: ' if result.interrupted else ''}{result.simulated_time:g} s "
-          f'simulated in {result.wall_time:.1f} s ({result.real_time_factor:.2f}x real time); '
-          f'wrote {out / "metrics.json"}')
+    print(f'\n{summary}; wrote {out}/ (metrics.json, report.md, figures'
+          f"{', bag' if bag else ''}): {report}")
     return 130 if result.interrupted else 0
 
 

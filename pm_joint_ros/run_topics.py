@@ -1,0 +1,68 @@
+"""The run's topics (SPEC §7) as messages to RunSamples: one code path, live and from a bag.
+
+The SIL monitor feeds this collector from its subscriptions, the bag reader from the messages
+it deserializes, so metrics computed from a recording are the same code as the live ones.
+"""
+from __future__ import annotations
+
+from collections import Counter
+from typing import Callable, Dict, Tuple, Type
+
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, Float64MultiArray
+
+from .core.run_samples import RunSamples
+from .interface import (ACTUATOR_OUTPUT, CLOCK, CONTROLLER_STATE, JOINT_STATES, REFERENCE,
+                        VOLTAGE_COMMAND, read_joint)
+
+# Every topic of SPEC §7 with its message type: what the recorder records by default.
+RUN_TOPIC_TYPES: Dict[str, Type] = {
+    JOINT_STATES: JointState, VOLTAGE_COMMAND: Float64, ACTUATOR_OUTPUT: Float64,
+    REFERENCE: JointState, CONTROLLER_STATE: Float64MultiArray, CLOCK: Clock,
+}
+
+
+def type_name(msg_type: Type) -> str:
+    """ROS 2 name of a message class, e.g. ``sensor_msgs/msg/JointState``."""
+    return f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
+
+
+class RunCollector:
+    """Keeps the messages of one run as RunSamples, and how many came per topic."""
+
+    def __init__(self) -> None:
+        self.samples = RunSamples()
+        self.counts: Counter = Counter()
+
+    def handlers(self) -> Dict[str, Tuple[Type, Callable]]:
+        """Topic (relative name) -> (message type, callback) of every topic the metrics need."""
+        return {JOINT_STATES: (JointState, self.on_state),
+                REFERENCE: (JointState, self.on_reference),
+                VOLTAGE_COMMAND: (Float64, self.on_command),
+                ACTUATOR_OUTPUT: (Float64, self.on_output),
+                CONTROLLER_STATE: (Float64MultiArray, self.on_controller_state)}
+
+    def on_state(self, msg: JointState) -> None:
+        self.counts[JOINT_STATES] += 1
+        joint, _ = read_joint(msg)
+        if joint is not None:
+            self.samples.states[Time.from_msg(msg.header.stamp).nanoseconds] = joint[:2]
+
+    def on_reference(self, msg: JointState) -> None:
+        self.counts[REFERENCE] += 1
+        self.samples.references.append((Time.from_msg(msg.header.stamp).nanoseconds,
+                                        msg.position[0], msg.velocity[0]))
+
+    def on_command(self, msg: Float64) -> None:
+        self.counts[VOLTAGE_COMMAND] += 1
+        self.samples.commands.append(msg.data)
+
+    def on_output(self, msg: Float64) -> None:
+        self.counts[ACTUATOR_OUTPUT] += 1
+        self.samples.outputs.append(msg.data)
+
+    def on_controller_state(self, msg: Float64MultiArray) -> None:
+        self.counts[CONTROLLER_STATE] += 1
+        self.samples.controller_state = {d.label: v for d, v in zip(msg.layout.dim, msg.data)}
