@@ -22,6 +22,7 @@ from rosbags.rosbag2.errors import ReaderError, WriterError
 from rosbags.rosbag2.storage_mcap import McapWriter
 from rosbags.typesys import Stores, get_typestore
 
+from .interface import CLOCK
 from .run_topics import RunCollector
 
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
@@ -104,14 +105,15 @@ class BagRun:
 def read_run(path: Path) -> BagRun:
     """Read a bag (its folder or its storage file) through the run's collector.
 
-    Raises BagError, in one line, for a path that is no readable bag or a bag without the
-    topics the figures and metrics need.
+    A bag with ``/clock`` is a run in simulated time, so in lockstep. Raises BagError, in one
+    line, for a path that is no readable bag or a bag without the topics the figures and metrics
+    need.
     """
     path = Path(path)
-    collector = RunCollector()
     try:
         with Reader(path) as reader:
             topics = {c.topic: (c.msgtype, c.msgcount) for c in reader.connections}
+            collector = RunCollector(lockstep=CLOCK in topics)
             handlers = _handlers_by_topic(path, list(topics), collector)
             for connection, _, data in reader.messages():
                 if connection.topic in handlers:

@@ -26,7 +26,7 @@ from .core.model import PhysicalPlant
 from .core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_actuator,
                               build_plant)
 from .core.simulation import period_ns
-from .interface import (ACTUATOR_OUTPUT, DIAGNOSTICS, DIAGNOSTICS_PERIOD, JOINT_STATES,
+from .interface import (ACTUATOR_OUTPUT, CLOCK, DIAGNOSTICS, DIAGNOSTICS_PERIOD, JOINT_STATES,
                         LATEST_QOS, STREAM_QOS, VOLTAGE_COMMAND, diagnostics, joint_state)
 from .entry import run_node
 from .ros_parameters import declare, on_change
@@ -63,7 +63,7 @@ class PlantNode(Node):
         on_change(self, PLANT_PARAMETERS, self.values, check=build_actuator,
                   apply=self._apply_parameters)
         if self.sim_mode:
-            self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
+            self.clock_pub = self.create_publisher(ClockMsg, CLOCK, 10)
             self.waiting_since = self.steady.now()
             self.pending: Optional[int] = None   # wall ns at which the next state is due
             self.wall_start = self.steady.now()

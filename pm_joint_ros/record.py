@@ -15,17 +15,18 @@ import importlib
 import sys
 import time
 from pathlib import Path
-from typing import Dict, List, Optional, Type
+from typing import Dict, List, Type
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from .bag import STORAGES, BagError, BagWriter
-from .interface import STREAM_QOS, keep_discovery_local
+from .core.parameters import ParameterError
+from .entry import run_node
+from .interface import STREAM_QOS
 from .run_topics import RUN_TOPIC_TYPES, type_name
 
 DISCOVERY_PERIOD = 0.5    # s between looks at the graph for topics of unknown type
@@ -58,8 +59,11 @@ class RecorderNode(Node):
                                floating_point_range=[FloatingPointRange(
                                    from_value=0.01, to_value=60.0, step=0.0)])
         if not topics:
-            raise BagError("parameter 'topics' is empty: nothing to record")
-        self.bag = BagWriter(Path(output or default_output()), storage)
+            raise ParameterError("parameter 'topics' is empty: nothing to record")
+        try:
+            self.bag = BagWriter(Path(output or default_output()), storage)
+        except BagError as err:
+            raise ParameterError(f"parameters 'output', 'storage': {err}") from None
         self.types: Dict[str, str] = {}          # absolute topic name -> type name
         self.pending: List[str] = []             # names whose type the graph has not shown yet
         for topic in topics:
@@ -111,28 +115,16 @@ class RecorderNode(Node):
         """Close the bag, then the node."""
         self.bag.close()
         counts = self.bag.counts()
-        self.get_logger().info(f'wrote {self.bag.path}: {sum(counts.values())} messages on '
-                               f'{len(counts)} topics')
+        # After a signal the context is gone: log to the console only, not to /rosout.
+        logger = (self.get_logger() if self.context.ok()
+                  else rclpy.logging.get_logger(self.get_logger().name))
+        logger.info(f'wrote {self.bag.path}: {sum(counts.values())} messages on '
+                    f'{len(counts)} topics')
         super().destroy_node()
 
 
 def main(args=None) -> int:
-    keep_discovery_local()
-    rclpy.init(args=args)
-    node: Optional[RecorderNode] = None
-    try:
-        node = RecorderNode()
-        rclpy.spin(node)
-    except BagError as err:
-        print(f'record: {err}', file=sys.stderr)
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node('record', RecorderNode, args)
 
 
 if __name__ == '__main__':

@@ -3,13 +3,16 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Mapping, Optional
+from typing import List, Mapping, Optional
 
 import numpy as np
 
 from .core.metrics import METRIC_KEYS
+from .core.parameters import Scenario
 from .figures import run_figure
 from .study import format_table
+
+FIGURE = Path('figures') / 'run.png'
 
 
 def _value(value: object) -> str:
@@ -18,33 +21,46 @@ def _value(value: object) -> str:
     return f'{value:.6g}' if isinstance(value, float) else str(value)
 
 
+def _parameters(values: Mapping[str, object]) -> str:
+    return ', '.join(f'`{name} = {_value(value)}`' for name, value in values.items())
+
+
 def write_run_folder(out: Path, row: Mapping[str, object], trace: Mapping[str, np.ndarray],
-                     scenario_file: Path, bag: Optional[Path] = None,
-                     note: str = '') -> Path:
+                     scenario: Scenario, options: Mapping[str, object], note: str,
+                     bag: Optional[Path] = None) -> Path:
     """Write metrics.json, the figure (if the run has samples) and report.md into ``out``.
 
-    Returns the path of report.md.
+    ``options`` are the entry script's settings on top of the scenario file; returns the path
+    of report.md.
     """
     out.mkdir(parents=True, exist_ok=True)
     (out / 'metrics.json').write_text(json.dumps(dict(row), indent=2) + '\n')
-    lines = [f"# SIL run: {row['scenario']}, {row['controller']}", '',
-             f"{row['duration']:g} s simulated at {row['control_rate']:g} Hz. {note}".rstrip(),
-             '', '## Scenario', '', f'`{scenario_file}`:', '', '```yaml',
-             scenario_file.read_text().rstrip(), '```', '', '## Metrics', '',
+    lines = [f"# SIL run: {row['scenario']}, {row['controller']}", '', note, '',
+             '## Scenario and parameters', '', f'Scenario file `{scenario.path}`; run options '
+             f'{_parameters(options)}.', '', f'Plant: {_parameters(scenario.plant)}.', '',
+             f'Controller: {_parameters(scenario.controller)}.', '', '## Metrics', '',
              format_table([row]), '', '| key | value |', '|---|---|']
     lines += [f'| `{key}` | {_value(row[key])} |' for key in METRIC_KEYS]
-    lines += ['', '## Figures', '']
-    if trace['t'].size:
-        figure = run_figure(trace, f"{row['scenario']}: {row['controller']}",
-                            out / 'figures' / 'run.png')
-        lines += [f'![run]({figure.relative_to(out)})', '',
-                  'Tracking, tracking error (inset: t >= 5 s or the second half), state y2, '
-                  'actuator input u and output V = D(u).']
-    else:
-        lines += ['None: the run has no complete control instant.']
+    lines += ['', '## Figures', '', *_figure(out, row, trace)]
     if bag is not None:
         lines += ['', '## Bag', '', f'`{bag.relative_to(out)}/` (rosbag2, metadata version 9): '
                   f'`ros2 bag info {bag}`, `plot {out}`.']
     report = out / 'report.md'
     report.write_text('\n'.join(lines) + '\n')
     return report
+
+
+def _figure(out: Path, row: Mapping[str, object], trace: Mapping[str, np.ndarray]) -> List[str]:
+    """Draw the run's figure; the report's lines about it."""
+    if not trace['t'].size:
+        return ['None: the run has no complete control instant.']
+    run_figure(trace, f"{row['scenario']}: {row['controller']}", out / FIGURE)
+    return [f'![run]({FIGURE.as_posix()})', '', 'Tracking, tracking error (inset: t >= 5 s or '
+            'the second half), state y2, actuator input u and output V = D(u).']
+
+
+def folder_listing(out: Path) -> str:
+    """Every file of the run folder with its size, one per line."""
+    files = sorted(p for p in out.rglob('*') if p.is_file())
+    return '\n'.join(f'  {p.relative_to(out).as_posix():24s} {p.stat().st_size:>12,d} bytes'
+                     for p in files)

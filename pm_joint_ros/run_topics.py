@@ -32,8 +32,8 @@ def type_name(msg_type: Type) -> str:
 class RunCollector:
     """Keeps the messages of one run as RunSamples, and how many came per topic."""
 
-    def __init__(self) -> None:
-        self.samples = RunSamples()
+    def __init__(self, lockstep: bool = False) -> None:
+        self.samples = RunSamples(lockstep=lockstep)
         self.counts: Counter = Counter()
 
     def handlers(self) -> Dict[str, Tuple[Type, Callable]]:

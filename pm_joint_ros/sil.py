@@ -17,6 +17,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,14 +29,14 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from .bag import STORAGES, BagError
+from .bag import STORAGES
 from .controller import ControllerNode
 from .core.parameters import ParameterError, load_scenario
 from .core.run_samples import RunSamples
 from .interface import REFERENCE, STREAM_QOS, VOLTAGE_COMMAND, keep_discovery_local
 from .plant import PlantNode
 from .record import RecorderNode
-from .report import write_run_folder
+from .report import folder_listing, write_run_folder
 from .run_topics import RunCollector
 from .study import format_table, scenario_path
 
@@ -43,11 +44,12 @@ STARTUP_TIMEOUT = 30.0    # s of wall time for the nodes to find each other
 
 
 class SilMonitor(Node):
-    """Listens to every topic of the run and keeps it as RunSamples, with counts per topic."""
+    """Listens to every topic of the run and keeps it as RunSamples, with counts per topic
+    (``lockstep``: a run in simulated time, where an instant is complete with its output)."""
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, lockstep: bool = False, **kwargs) -> None:
         super().__init__('sil_monitor', **kwargs)
-        self.collector = RunCollector()
+        self.collector = RunCollector(lockstep)
         self.samples = self.collector.samples
         for topic, (msg_type, callback) in self.collector.handlers().items():
             self.create_subscription(msg_type, topic, callback, STREAM_QOS)
@@ -85,7 +87,8 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
             domain_id: Optional[int] = None,
             progress: Optional[Callable[[float, float], None]] = None,
             bag: Optional[Path] = None, storage: str = 'mcap') -> SilResult:
-    """One whole run; returns what the monitor saw. Ctrl-C ends it with the results so far.
+    """One whole run; returns what the monitor saw. SIGINT (Ctrl-C) or SIGTERM ends it with the
+    results so far.
 
     With ``bag``, a recorder writes the run there (``storage`` mcap or sqlite3); the plant
     then waits for it as a third listener before the first step, so the bag holds every message.
@@ -101,9 +104,11 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
     overrides = node_overrides(time_mode, real_time_factor, subscribers=3 if bag else 2)
     interrupted = False
     recorder: Optional[RecorderNode] = None
+    stop = StopRequest()
     started = time.monotonic()
     try:
-        monitor = SilMonitor(context=context)
+        stop.install()
+        monitor = SilMonitor(time_mode == 'sim', context=context)
         nodes.append(monitor)
         if bag is not None:
             recorder = RecorderNode(context=context, parameter_overrides=[
@@ -113,7 +118,8 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
         if processes:
             children.append(start_node('controller', scenario_file, overrides['controller'],
                                         domain_id))
-            _spin_until(executor, monitor, monitor.controller_is_up, 'the controller process')
+            _spin_until(executor, monitor, monitor.controller_is_up, 'the controller process',
+                        stop)
             children.append(start_node('plant', scenario_file, overrides['plant'], domain_id))
         else:
             nodes.append(ControllerNode(context=context,
@@ -123,8 +129,7 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
             executor.add_node(node)
         started = time.monotonic()
         last_report = 0.0
-        while monitor.samples.instants() < expected or (
-                time_mode == 'sim' and len(monitor.samples.outputs) < expected):
+        while monitor.samples.instants() < expected and not stop.requested:
             executor.spin_once(timeout_sec=0.1)
             _check_children(children)
             simulated = monitor.samples.instants() / scenario.control_rate
@@ -137,13 +142,17 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
         interrupted = True
     finally:
         wall = time.monotonic() - started
-        stop_children(children)
-        if recorder is not None and context.ok():
-            _drain(executor, nodes, monitor, recorder)
-        executor.shutdown()
-        for node in nodes:
-            node.destroy_node()
-        rclpy.try_shutdown(context=context)
+        interrupted = interrupted or stop.requested
+        try:
+            stop_children(children)
+            if recorder is not None and context.ok():
+                _drain(executor, nodes, monitor, recorder)
+        finally:
+            executor.shutdown()
+            for node in nodes:
+                node.destroy_node()     # the recorder closes its bag here
+            rclpy.try_shutdown(context=context)
+            stop.uninstall()
     samples = monitor.samples
     samples.keep(expected)       # the run is its duration, though a process may go one further
     simulated = samples.instants() / scenario.control_rate
@@ -155,8 +164,8 @@ def _drain(executor, nodes: Sequence[Node], monitor: SilMonitor,
            recorder: RecorderNode) -> None:
     """Stop the run's producers, then spin until the recorder has what the monitor has.
 
-    Both listen reliably, so once nothing new arrives for a spin the bag holds every message
-    the metrics were computed from.
+    Both listen reliably, so once their counts agree and nothing new arrives for a spin, the
+    bag holds exactly the messages the metrics were computed from.
     """
     for node in nodes:
         if node is not monitor and node is not recorder:
@@ -164,18 +173,48 @@ def _drain(executor, nodes: Sequence[Node], monitor: SilMonitor,
     deadline = time.monotonic() + STARTUP_TIMEOUT
     seen = None
     while time.monotonic() < deadline:
-        counts = (dict(monitor.collector.counts), recorder.bag.counts())
-        if counts == seen and all(counts[1].get(recorder.resolve_topic_name(topic), 0) >= n
-                                  for topic, n in counts[0].items()):
+        recorded = recorder.bag.counts()
+        counts = {topic: (n, recorded.get(recorder.resolve_topic_name(topic), 0))
+                  for topic, n in monitor.collector.counts.items()}
+        if counts == seen and all(live == kept for live, kept in counts.values()):
             return
         seen = counts
         executor.spin_once(timeout_sec=0.05)
 
 
-def _spin_until(executor, node: Node, condition, what: str) -> None:
+class StopRequest:
+    """SIGINT and SIGTERM ask the run to stop between two spins, not inside a callback (where an
+    exception could cut a bag write in half); a second signal interrupts at once."""
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self) -> None:
+        self.requested = False
+        self.previous: Dict[int, object] = {}
+
+    def install(self) -> None:
+        """Take over the signals, if this is the main thread (only it may)."""
+        if threading.current_thread() is threading.main_thread():
+            self.previous = {signum: signal.signal(signum, self._on_signal)
+                             for signum in self.SIGNALS}
+
+    def uninstall(self) -> None:
+        for signum, handler in self.previous.items():
+            signal.signal(signum, handler)
+        self.previous = {}
+
+    def _on_signal(self, signum: int, frame) -> None:
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+
+def _spin_until(executor, node: Node, condition, what: str, stop: StopRequest) -> None:
     executor.add_node(node)
     deadline = time.monotonic() + STARTUP_TIMEOUT
     while not condition():
+        if stop.requested:
+            raise KeyboardInterrupt
         if time.monotonic() > deadline:
             raise RuntimeError(f'{what} did not come up within {STARTUP_TIMEOUT:g} s')
         executor.spin_once(timeout_sec=0.05)
@@ -253,7 +292,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         result = run_sil(path, args.duration, time_mode=args.time_mode,
                          processes=args.processes, real_time_factor=args.real_time_factor,
                          progress=progress, bag=bag, storage=args.storage)
-    except (ParameterError, RuntimeError, BagError) as err:
+    except (ParameterError, RuntimeError) as err:
         print(f'\nsil: {err}', file=sys.stderr)
         return 2
     print(file=sys.stderr)
@@ -262,10 +301,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
            **result.metrics}
     summary = (f"{'interrupted: ' if result.interrupted else ''}{result.simulated_time:g} s "
                f'simulated in {result.wall_time:.1f} s ({result.real_time_factor:.2f}x real time)')
-    report = write_run_folder(out, row, result.samples.trace(), path, bag, summary + '.')
+    options = {'duration': args.duration, 'time_mode': args.time_mode,
+               'real_time_factor': args.real_time_factor, 'processes': args.processes,
+               'record': args.record, **({'storage': args.storage} if args.record else {})}
+    write_run_folder(out, row, result.samples.trace(), scenario, options, summary + '.', bag)
     print(format_table([row]))
-    print(f'\n{summary}; wrote {out}/ (metrics.json, report.md, figures'
-          f"{', bag' if bag else ''}): {report}")
+    print(f'\n{summary}. Run folder {out}/:\n{folder_listing(out)}')
     return 130 if result.interrupted else 0
 
 

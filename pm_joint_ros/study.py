@@ -3,8 +3,9 @@
     study [--duration SECONDS] [--out DIR] [--scenario FILE ...] [--controller NAME ...]
           [--rate HZ] [--no-figures]
 
-Writes ``study.json`` (one row per scenario x controller, keys of SPEC §5), ``study.csv`` and
-PNG figures in the manner of the paper's Figs. 2-9.
+Writes ``study.json`` (one row per scenario x controller, keys of SPEC §5), ``study.csv``,
+``traces.npz`` (each run's trace, for ``plot``) and PNG figures in the manner of the paper's
+Figs. 2-9.
 """
 from __future__ import annotations
 
@@ -16,15 +17,19 @@ import time
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence
 
+import numpy as np
+
 from .core.control_law import PRESETS, AdaptiveController, Law, OracleInverse
 from .core.metrics import METRIC_KEYS
 from .core.parameters import (ParameterError, Scenario, build_controller, build_plant,
                               build_reference, load_scenario)
+from .core.run_samples import RUN_TRACE_KEYS
 from .core.simulation import SimulationResult, simulate
 
 CONTROLLERS = ('default', 'paper', 'pd', 'nn_no_compensator', 'oracle_inverse')
 SCENARIOS = ('case1_no_deadzone', 'case1_deadzone', 'case2_deadzone', 'physical')
 ROW_KEYS = ('scenario', 'controller', 'control_rate', 'duration') + METRIC_KEYS
+TRACES = 'traces.npz'    # key 'SCENARIO/CONTROLLER/QUANTITY', float32: enough for the figures
 
 
 def config_dir() -> Path:
@@ -121,8 +126,13 @@ def format_table(rows: Sequence[Dict[str, object]]) -> str:
     return '\n'.join(lines)
 
 
-def write_outputs(rows: List[Dict[str, object]], out: Path) -> None:
+def write_outputs(rows: List[Dict[str, object]], traces: Dict[str, Dict[str, np.ndarray]],
+                  out: Path) -> None:
+    """study.json, study.csv and the traces (``traces``: 'SCENARIO/CONTROLLER' -> trace)."""
     out.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(out / TRACES, **{f'{run}/{key}': trace[key].astype(np.float32)
+                                         for run, trace in traces.items()
+                                         for key in RUN_TRACE_KEYS})
     (out / 'study.json').write_text(json.dumps(rows, indent=2) + '\n')
     with (out / 'study.csv').open('w', newline='') as f:
         writer = csv.DictWriter(f, fieldnames=ROW_KEYS)
@@ -150,6 +160,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f'study: {err}', file=sys.stderr)
         return 2
     rows: List[Dict[str, object]] = []
+    every_trace: Dict[str, Dict[str, np.ndarray]] = {}
     for scenario in scenarios:
         traces = {}
         for name in args.controller or CONTROLLERS:
@@ -158,14 +169,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             rate = args.rate or scenario.control_rate
             rows.append(row(scenario, name, rate, args.duration, result))
             traces[name] = result.trace
+            every_trace[f'{scenario.name}/{name}'] = result.trace
             print(f'  {scenario.name:18s} {name:18s} {time.perf_counter() - started:6.2f} s'
                   + ('  DIVERGED at t = %.3f s' % result.metrics['diverged_at']
                      if result.metrics['diverged'] else ''), file=sys.stderr)
         if not args.no_figures:
             _figures(scenario.name, traces, args.out)
-    write_outputs(rows, args.out)
+    write_outputs(rows, every_trace, args.out)
     print(format_table(rows))
-    print(f'\nwrote {args.out / "study.json"}, {args.out / "study.csv"}'
+    print(f'\nwrote {args.out / "study.json"}, {args.out / "study.csv"}, {args.out / TRACES}'
           + ('' if args.no_figures else f' and figures in {args.out}/'))
     return 0
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Build the package with colcon (from PyPI, against the venv's ROS 2 wheels) in a scratch
-# workspace, check the installed layout that `ros2 run` relies on, and run the installed plant.
+# workspace, check the installed layout that `ros2 run` relies on, and run the installed plant
+# and recorder.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup_venv.sh
@@ -13,7 +14,7 @@ source .venv/bin/activate
 export AMENT_PREFIX_PATH="$VIRTUAL_ENV"
 (cd "$ws" && colcon build --event-handlers console_cohesion- > build.log 2>&1) || { cat "$ws/build.log"; exit 1; }
 prefix="$ws/install/pm_joint_ros"
-for exe in plant controller sil study bench; do
+for exe in plant controller sil study bench record plot; do
     test -x "$prefix/lib/pm_joint_ros/$exe" || { echo "missing lib/pm_joint_ros/$exe"; exit 1; }
 done
 test -f "$prefix/share/ament_index/resource_index/packages/pm_joint_ros"
@@ -31,6 +32,12 @@ status=0
 cat "$log"
 [ "$status" -eq 0 ] || { echo "installed plant exited with $status after SIGINT"; exit 1; }
 grep -q '\[plant\]: normalized plant' "$log" || { echo "installed plant did not start"; exit 1; }
+status=0
+(cd "$ws" && timeout --preserve-status -s INT 3 "$prefix/lib/pm_joint_ros/record" --ros-args \
+    -p output:="$ws/bag" > "$log" 2>&1) || status=$?
+cat "$log"
+[ "$status" -eq 0 ] || { echo "installed record exited with $status after SIGINT"; exit 1; }
+test -f "$ws/bag/metadata.yaml" || { echo "installed record left no closed bag"; exit 1; }
 python - "$ws" <<'PY'
 import sys
 from ament_index_python.packages import get_package_prefix, get_package_share_directory

@@ -4,9 +4,10 @@ The controller stamps each ``reference`` with the stamp of the ``joint_states`` 
 publishes one ``voltage_command`` per reference. So the k-th reference and command belong to one
 control instant, and the state of that instant is the one with the reference's stamp. In lockstep
 the plant applies every command and publishes one ``actuator_output`` for each, so the k-th
-output belongs to that instant too; in wall-clock time it applies only the newest command and
-outputs may be fewer: the trace then pads ``v`` with NaN, and the metrics of ``v`` use every
-output received.
+output belongs to that instant too, and an instant is complete only with its output (a command
+the plant never applied, because the run ended, is no instant); in wall-clock time it applies
+only the newest command and outputs may be fewer: the trace then pads ``v`` with NaN, and the
+metrics of ``v`` use every output received.
 """
 from __future__ import annotations
 
@@ -29,10 +30,13 @@ class RunSamples:
     commands: List[float] = field(default_factory=list)
     outputs: List[float] = field(default_factory=list)
     controller_state: Dict[str, float] = field(default_factory=dict)     # the latest
+    lockstep: bool = False           # simulated time: every command has its output
 
     def instants(self) -> int:
-        """Control instants complete so far: reference, command and state all in."""
+        """Control instants complete so far: reference, command, state (and output in lockstep)."""
         n = min(len(self.references), len(self.commands))
+        if self.lockstep:
+            n = min(n, len(self.outputs))
         while n and self.references[n - 1][0] not in self.states:
             n -= 1
         return n
