@@ -20,6 +20,7 @@ from typing import Dict, List, Type
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
@@ -63,7 +64,8 @@ class RecorderNode(Node):
         try:
             self.bag = BagWriter(Path(output or default_output()), storage)
         except BagError as err:
-            raise ParameterError(f"parameters 'output', 'storage': {err}") from None
+            name = 'output' if storage in STORAGES else 'storage'
+            raise ParameterError(f"parameter '{name}': {err}") from None
         self.types: Dict[str, str] = {}          # absolute topic name -> type name
         self.pending: List[str] = []             # names whose type the graph has not shown yet
         for topic in topics:
@@ -79,8 +81,12 @@ class RecorderNode(Node):
         self.get_logger().info(f'recording {len(topics)} topics to {self.bag.path} ({storage})')
 
     def _declare(self, name: str, default, description: str, **constraints):
+        """Declare one read-only parameter; a refused value is a ParameterError."""
         descriptor = ParameterDescriptor(description=description, read_only=True, **constraints)
-        return self.declare_parameter(name, default, descriptor).value
+        try:
+            return self.declare_parameter(name, default, descriptor).value
+        except (InvalidParameterTypeException, InvalidParameterValueException) as err:
+            raise ParameterError(f"parameter '{name}': {' '.join(str(err).split())}") from None
 
     def _subscribe(self, topic: str, msg_type: Type, qos: QoSProfile) -> None:
         self.types[topic] = type_name(msg_type)

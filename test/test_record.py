@@ -235,11 +235,10 @@ def test_plot_draws_the_bags_data_over_its_time_range(mcap_run, tmp_path, drawn)
     assert list(u) == result.samples.commands[:INSTANTS]
 
 
-@pytest.mark.parametrize('fmt, magic', [('svg', b'<?xml'), ('pdf', b'%PDF')])
-def test_plot_writes_the_chosen_format(mcap_run, tmp_path, fmt, magic):
+def test_plot_writes_pdf_when_asked(mcap_run, tmp_path):
     _, bag = mcap_run
-    image, = (p for p in plot.plot([bag], tmp_path, fmt) if p.suffix == f'.{fmt}')
-    assert image.read_bytes().startswith(magic)
+    image, = (p for p in plot.plot([bag], tmp_path, 'pdf') if p.suffix == '.pdf')
+    assert image.read_bytes().startswith(b'%PDF')
 
 
 def test_plot_of_two_bags_overlays_one_line_per_run(mcap_run, sqlite_run, tmp_path, drawn):
@@ -259,6 +258,7 @@ def test_plot_of_a_study_draws_its_traces_and_overlays_the_controllers(tmp_path,
     assert {p.name for p in out.iterdir()} == {
         'case1_deadzone_pd.svg', 'case1_deadzone_default.svg', 'metrics.json',
         *(f'case1_deadzone_overlay_{key}.svg' for key in ('y1', 'e1', 'y2', 'u', 'v'))}
+    assert (out / 'case1_deadzone_pd.svg').read_bytes().startswith(b'<?xml')
     offline = study.run(scenario('case1_deadzone'), 'pd', DURATION).trace
     x, e1 = drawn['tracking error per controller, case1_deadzone']['pd']
     assert list(x) == list(offline['t'].astype('float32'))
@@ -332,6 +332,16 @@ def test_signalled_sil_record_closes_the_bag_with_the_run_so_far(tmp_path, signu
     assert {k: live[k] for k in METRIC_KEYS} == run.collector.samples.metrics()
     assert Counter(t for t, *_ in mcap_messages(out / 'bag'))['/voltage_command'] == \
         run.topics['/voltage_command'][1]
+
+
+def test_record_refuses_an_unknown_storage_in_one_line(tmp_path, domain_id):
+    done = subprocess.run([sys.executable, '-m', 'pm_joint_ros.record', '--ros-args', '-p',
+                           'storage:=zip', '-p', f'output:={tmp_path / "bag"}'],
+                          env={**os.environ, 'ROS_DOMAIN_ID': str(domain_id)},
+                          capture_output=True, text=True, timeout=WAIT)
+    assert (done.returncode, done.stderr) == (
+        2, "record: parameter 'storage': storage 'zip' must be one of mcap, sqlite3\n")
+    assert not (tmp_path / 'bag').exists()
 
 
 def record_50_commands(tmp_path: Path, domain: int):
