@@ -107,15 +107,18 @@ def test_mcap_bag_counts_equal_what_the_monitor_received(mcap_run):
 
 
 def test_mcap_bag_values_equal_the_live_ones(mcap_run):
+    # The live result keeps the run's instants; the bag also has what came after (the counts
+    # test shows it is all the monitor got): the controller may serve the final state.
     result, bag = mcap_run
     messages = mcap_messages(bag)
     by_topic = {topic: [d for t, _, _, _, d in messages if t == topic] for topic in RUN_TOPICS}
-    assert [m.data for m in by_topic['/voltage_command']] == result.samples.commands
+    assert [m.data for m in by_topic['/voltage_command']][:INSTANTS] == result.samples.commands
     assert [m.data for m in by_topic['/actuator_output']] == result.samples.outputs
     assert {stamp_ns(m.header.stamp): (m.position[0], m.velocity[0])
             for m in by_topic['/joint_states']} == result.samples.states
     assert [(stamp_ns(m.header.stamp), m.position[0], m.velocity[0])
-            for m in by_topic['/reference']] == result.samples.references
+            for m in by_topic['/reference']][:INSTANTS] == result.samples.references
+    assert len(result.samples.commands) == len(result.samples.references) == INSTANTS
     last = by_topic['/controller_state'][-1]
     assert dict(zip((d.label for d in last.layout.dim), last.data)) == \
         result.samples.controller_state
@@ -151,7 +154,8 @@ def test_sqlite3_bag_counts_and_values_equal_the_live_ones(sqlite_run):
         commands = [c for c in reader.connections if c.topic == '/voltage_command']
         values = [deserialize_message(bytes(data), Float64).data
                   for _, _, data in reader.messages(connections=commands)]
-    assert values == result.samples.commands and len(values) == result.counts['voltage_command']
+    assert values[:INSTANTS] == result.samples.commands
+    assert len(values) == result.counts['voltage_command']
     assert read_run(bag).collector.counts == result.counts
 
 
