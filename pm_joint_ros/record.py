@@ -121,9 +121,10 @@ class RecorderNode(Node):
         """Close the bag, then the node."""
         self.bag.close()
         counts = self.bag.counts()
-        # After a signal the context is gone: log to the console only, not to /rosout.
+        # After a signal the context is gone: log to the console only, through a logger that
+        # rcl does not route to the node's /rosout publisher.
         logger = (self.get_logger() if self.context.ok()
-                  else rclpy.logging.get_logger(self.get_logger().name))
+                  else rclpy.logging.get_logger(f'{self.get_logger().name}.bag'))
         logger.info(f'wrote {self.bag.path}: {sum(counts.values())} messages on '
                     f'{len(counts)} topics')
         super().destroy_node()

@@ -66,7 +66,6 @@ class SilResult:
     simulated_time: float
     interrupted: bool = False
     counts: Dict[str, int] = field(default_factory=dict)   # messages the monitor got per topic
-    bag: Optional[Path] = None
 
     @property
     def real_time_factor(self) -> float:
@@ -157,7 +156,7 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
     samples.keep(expected)       # the run is its duration, though a process may go one further
     simulated = samples.instants() / scenario.control_rate
     return SilResult(samples, samples.metrics(), wall, simulated, interrupted,
-                     dict(monitor.collector.counts), bag)
+                     dict(monitor.collector.counts))
 
 
 def _drain(executor, nodes: Sequence[Node], monitor: SilMonitor,
