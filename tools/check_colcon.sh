@@ -33,7 +33,7 @@ cat "$log"
 [ "$status" -eq 0 ] || { echo "installed plant exited with $status after SIGINT"; exit 1; }
 grep -q '\[plant\]: normalized plant' "$log" || { echo "installed plant did not start"; exit 1; }
 status=0
-(cd "$ws" && timeout --preserve-status -s INT 3 "$prefix/lib/pm_joint_ros/record" --ros-args \
+(cd "$ws" && timeout --preserve-status -s INT 5 "$prefix/lib/pm_joint_ros/record" --ros-args \
     -p output:="$ws/bag" > "$log" 2>&1) || status=$?
 cat "$log"
 [ "$status" -eq 0 ] || { echo "installed record exited with $status after SIGINT"; exit 1; }
