@@ -16,9 +16,13 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- rosbags (record, plot) and, for the tests, mcap and mcap-ros2-support have no rosdep
+       key: they come from PyPI, pinned in requirements*.txt (README, "Building with colcon"). -->
 
   <test_depend>python3-pytest</test_depend>
 

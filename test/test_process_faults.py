@@ -2,18 +2,26 @@
 
 These runs use the physical joint (config/physical.yaml): like a real antagonistic pair it rests
 near theta = 0 on 0 V. The paper's normalized cases are open-loop unstable (g = d1 y1 + d2 y2 has
-a pole at +0.78 rad/s in Case 1), so on the plant's safe 0 V their joint drifts away exponentially
+a pole at +0.78 1/s in Case 1), so on the plant's safe 0 V their joint drifts away exponentially
 while no controller runs, and how far it gets depends on how long a new one takes to start.
+A recorder runs beside them throughout; its bag must show the run through the fault.
 """
 import os
 import signal
 import subprocess
 import sys
+import time
+from collections import defaultdict
 
 import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.serialization import deserialize_message
+from rclpy.time import Time
+from rosbags.rosbag2 import Reader
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 
 from pm_joint_ros.interface import counters_of
 from pm_joint_ros.sil import SilMonitor
@@ -33,6 +41,38 @@ def start(module, domain_id, *params):
     return subprocess.Popen(args, env={**os.environ, 'ROS_DOMAIN_ID': str(domain_id)},
                             start_new_session=True, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
+
+
+def stop(child) -> int:
+    """SIGINT to the process group, as Ctrl-C; its exit status."""
+    os.killpg(child.pid, signal.SIGINT)
+    return child.wait(timeout=30)
+
+
+def recorded(bag):
+    """The messages of a closed bag per topic, with their receive times (ns, wall clock)."""
+    types = {'/joint_states': JointState, '/voltage_command': Float64}
+    messages = defaultdict(list)
+    with Reader(bag) as reader:
+        for connection, timestamp, data in reader.messages():
+            if connection.topic in types:
+                messages[connection.topic].append(
+                    (timestamp, deserialize_message(bytes(data), types[connection.topic])))
+    return messages
+
+
+def stamps(messages):
+    """Header stamps (ns): when the plant published, whenever the recorder got to them."""
+    return np.array([Time.from_msg(msg.header.stamp).nanoseconds for _, msg in messages])
+
+
+def received(messages):
+    return np.array([timestamp for timestamp, _ in messages])
+
+
+def between(times, start, end=None):
+    """How many times lie in (start, end); no end: up to the bag's close."""
+    return int(np.count_nonzero((times > start) & (times < (end or np.inf))))
 
 
 def kill(child):
@@ -78,14 +118,17 @@ class Watcher(SilMonitor):
 
 
 @pytest.fixture
-def watched(domain_id):
-    children = []
+def watched(domain_id, tmp_path):
+    """The watcher, its executor, the children to kill at the end, and a recorder's bag."""
+    bag = tmp_path / 'bag'
+    recorder = start('record', domain_id, f'output:={bag}')
+    children = [recorder]
     with ros_context(domain_id) as context:
         watcher = Watcher(context=context)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(watcher)
         try:
-            yield watcher, executor, children
+            yield watcher, executor, children, lambda: (stop(recorder), recorded(bag))
         finally:
             for child in children:
                 kill(child)
@@ -94,38 +137,60 @@ def watched(domain_id):
 
 
 def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(watched, domain_id):
-    watcher, executor, children = watched
+    watcher, executor, children, close_bag = watched
     plant = start('plant', domain_id, 'command_timeout:=0.3')
     controller = start('controller', domain_id)
     children += [plant, controller]
     assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
+    timeouts = watcher.counter('plant', 'command_timeouts')     # 1 if the start timed out
+    killed = time.time_ns()
     kill(controller)
     states = len(watcher.samples.states)
-    assert spin_until(executor, lambda: watcher.counter('plant', 'command_timeouts') == 1)
+    assert spin_until(executor,
+                      lambda: watcher.counter('plant', 'command_timeouts') == timeouts + 1)
     assert spin_until(executor, lambda: len(watcher.samples.states) > states + 100)
     assert plant.poll() is None
     commands = len(watcher.samples.commands)
+    restarted = time.time_ns()
     children.append(start('controller', domain_id))
     assert spin_until(executor, lambda: len(watcher.samples.commands) > commands + 100)
     watcher.samples.references.clear()    # judge the new controller on its own instants
     watcher.samples.commands.clear()
     watcher.samples.outputs.clear()
     assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
+    more = len(watcher.samples.commands) + 1000      # a few seconds more for the recorder
+    assert spin_until(executor, lambda: len(watcher.samples.commands) > more)
+    status, bag = close_bag()
+    assert status == 0
+    assert between(received(bag['/voltage_command']), 0, restarted) > 100   # the first one's
+    assert between(stamps(bag['/joint_states']), killed, restarted) > 100   # the plant went on
+    assert between(received(bag['/voltage_command']), restarted) > 100      # the new one's
 
 
 def test_killed_plant_stops_the_controller_and_a_new_plant_tracks(watched, domain_id):
-    watcher, executor, children = watched
+    watcher, executor, children, close_bag = watched
     plant = start('plant', domain_id)
     controller = start('controller', domain_id, 'state_timeout:=0.3')
     children += [plant, controller]
     assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
+    timeouts = watcher.counter('controller', 'state_timeouts')
+    killed = time.time_ns()
     kill(plant)
-    assert spin_until(executor, lambda: watcher.counter('controller', 'state_timeouts') == 1)
+    assert spin_until(executor,
+                      lambda: watcher.counter('controller', 'state_timeouts') == timeouts + 1)
     assert spin_until(executor, lambda: watcher.samples.commands[-1] == 0.0)
     assert controller.poll() is None
+    restarted = time.time_ns()
     children.append(start('plant', domain_id))
     commands = len(watcher.samples.commands)
     assert spin_until(executor, lambda: len(watcher.samples.commands) > commands + 100)
     for kept in (watcher.samples.references, watcher.samples.commands, watcher.samples.outputs):
         kept.clear()
     assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
+    more = len(watcher.samples.commands) + 1000      # a few seconds more for the recorder
+    assert spin_until(executor, lambda: len(watcher.samples.commands) > more)
+    status, bag = close_bag()
+    assert status == 0
+    assert between(stamps(bag['/joint_states']), 0, killed) > 100
+    assert 0.0 in [msg.data for _, msg in bag['/voltage_command']]     # the one 0 V command
+    assert between(stamps(bag['/joint_states']), restarted) > 100     # the new plant's
