@@ -26,6 +26,7 @@ from typing import Callable, Dict, List, Optional, Sequence
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -81,23 +82,29 @@ def node_overrides(time_mode: str, real_time_factor: float, subscribers: int):
             'controller': [Parameter('use_sim_time', value=sim)]}
 
 
+EXECUTORS = {'single': SingleThreadedExecutor, 'events': EventsExecutor}
+
+
 def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
             processes: bool = False, real_time_factor: float = 0.0,
             domain_id: Optional[int] = None,
             progress: Optional[Callable[[float, float], None]] = None,
-            bag: Optional[Path] = None, storage: str = 'mcap') -> SilResult:
+            bag: Optional[Path] = None, storage: str = 'mcap',
+            executor_kind: str = 'single') -> SilResult:
     """One whole run; returns what the monitor saw. SIGINT (Ctrl-C) or SIGTERM ends it with the
     results so far.
 
     With ``bag``, a recorder writes the run there (``storage`` mcap or sqlite3); the plant
     then waits for it as a third listener before the first step, so the bag holds every message.
+    ``executor_kind`` 'events' spins this process's nodes on rclpy's EventsExecutor (through
+    ``spin_once``: its ``spin`` is unsafe, SPEC §8) instead of the SingleThreadedExecutor.
     """
     scenario = load_scenario(scenario_file)
     expected = int(round(duration * scenario.control_rate))
     context = Context()
     rclpy.init(args=['--ros-args', '--params-file', str(scenario_file)], context=context,
                domain_id=domain_id)
-    executor = SingleThreadedExecutor(context=context)
+    executor = EXECUTORS[executor_kind](context=context)
     nodes: List[Node] = []
     children: List[subprocess.Popen] = []
     overrides = node_overrides(time_mode, real_time_factor, subscribers=3 if bag else 2)
@@ -263,6 +270,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--time-mode', choices=('sim', 'wall'), default='sim')
     parser.add_argument('--real-time-factor', type=float, default=0.0,
                         help='sim mode: simulated seconds per wall second (0: as fast as it goes)')
+    parser.add_argument('--executor', choices=tuple(EXECUTORS), default='single',
+                        help='executor of the nodes in this process: SingleThreadedExecutor, '
+                        'or the faster experimental EventsExecutor')
     parser.add_argument('--record', action='store_true', help='record the run to OUT/bag')
     parser.add_argument('--storage', choices=tuple(STORAGES), default='mcap',
                         help='bag storage with --record (default: mcap)')
@@ -290,7 +300,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         result = run_sil(path, args.duration, time_mode=args.time_mode,
                          processes=args.processes, real_time_factor=args.real_time_factor,
-                         progress=progress, bag=bag, storage=args.storage)
+                         progress=progress, bag=bag, storage=args.storage,
+                         executor_kind=args.executor)
     except (ParameterError, RuntimeError) as err:
         print(f'\nsil: {err}', file=sys.stderr)
         return 2

@@ -57,6 +57,14 @@ def test_sil_in_two_processes_equals_the_offline_simulation(domain_id):
     assert np.max(np.abs(live['y1'] - reference['y1'])) <= 1e-9
 
 
+def test_sil_on_the_events_executor_equals_the_offline_simulation(domain_id):
+    result = run_sil(CASE1, 2.0, domain_id=domain_id, executor_kind='events')
+    live, reference = result.samples.trace(), offline('case1_deadzone', 2.0)
+    assert live['t'].size == 2000
+    assert np.max(np.abs(live['y1'] - reference['y1'])) <= 1e-9
+    assert np.max(np.abs(live['u'] - reference['u'])) <= 1e-9
+
+
 def test_wall_clock_run_tracks_loosely(domain_id):
     """The physical joint: valve-limited and at rest on 0 V, so late periods cannot run it away."""
     result = run_sil(CONFIG / 'physical.yaml', 3.0, time_mode='wall', domain_id=domain_id)
