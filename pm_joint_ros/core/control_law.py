@@ -183,18 +183,20 @@ class AdaptiveController:
         v_b, w_b = self.v_b, self.w_b
         norm_wb = math.sqrt(float(np.vdot(w_b, w_b)))
         norm_vb = math.sqrt(float(np.dot(v_b, v_b)))
+        scaled_r, norms_b = r / g.alpha, norm_wb + norm_vb
         y_in2 = self._y2
         y_in2[0] = u_dc
-        y_in2[1] = r / g.alpha
+        y_in2[1] = scaled_r
         y_in2[2] = g.xi
-        y_in2[3] = norm_wb + norm_vb
+        y_in2[3] = norms_b
         z_b = np.dot(y_in2, w_b, out=self._z_b)
         psi_b = self._psi_b
         s_b = sigmoid(z_b, out=psi_b[:-1])
         u_dl = float(np.dot(v_b, psi_b)) if self.compensates else 0.0      # (16)
 
         # robust term
-        norm_y2 = math.sqrt(float(np.dot(y_in2, y_in2)))
+        norm_y2 = math.sqrt(u_dc * u_dc + scaled_r * scaled_r + g.xi * g.xi
+                            + norms_b * norms_b + 1.0)                      # ||Y2||
         p = 1.0 + norm_y2 + norm_wb * norm_y2 + norm_vb * norm_y2         # (20)
         th = math.tanh(r * p / g.alpha)
         u_dr = -self.zeta * p * th                                          # (22)
