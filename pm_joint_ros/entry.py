@@ -1,6 +1,7 @@
 """The ``main`` of every node: init, spin, shut down in ``finally``, user errors in one line."""
 from __future__ import annotations
 
+import signal
 import sys
 from typing import Callable, List, Optional
 
@@ -42,7 +43,20 @@ def run_node(name: str, make_node: Callable[[], Node], args: Optional[List[str]]
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        ignore_further_interrupts()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def ignore_further_interrupts() -> None:
+    """Let the clean-up finish (a recorder closing its bag) whatever Ctrl-C comes now.
+
+    One Ctrl-C can reach Python twice, through rclpy's handler and as a KeyboardInterrupt
+    still pending, which ``signal.signal`` raises before it sets the new handler.
+    """
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except KeyboardInterrupt:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
