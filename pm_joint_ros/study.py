@@ -1,34 +1,56 @@
 """Offline study (no ROS): every scenario with every controller, one metrics table.
 
     study [--duration SECONDS] [--out DIR] [--scenario FILE ...] [--controller NAME ...]
-          [--rate HZ] [--no-figures]
+          [--rate HZ] [--no-figures] [--random-deadzones N [--seed S]]
 
-Writes ``study.json`` (one row per scenario x controller, keys of SPEC §5), ``study.csv``,
-``traces.npz`` (each run's trace, for ``plot``) and PNG figures in the manner of the paper's
-Figs. 2-9.
+Writes ``study.json`` (one row per scenario x controller, keys of SPEC §5 and the compensation
+metrics), ``study.csv``, ``traces.npz`` (each run's trace, for ``plot``) and PNG figures in the
+manner of the paper's Figs. 2-9. With ``--random-deadzones N`` it runs instead N seeded random
+dead-zones on the plants of Case 1 and Case 2, without figures or traces, and adds
+``summary.json``: per plant and controller, the worst and median of each bar of issue 7.
 """
 from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import json
+import statistics
 import sys
 import time
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from .core.control_law import PRESETS, AdaptiveController, Law, OracleInverse
-from .core.metrics import METRIC_KEYS
+from .core.metrics import COMPENSATION_KEYS, METRIC_KEYS, compensation_metrics
 from .core.parameters import (ParameterError, Scenario, build_controller, build_plant,
                               build_reference, load_scenario)
 from .core.run_samples import RUN_TRACE_KEYS
 from .core.simulation import SimulationResult, simulate
 
-CONTROLLERS = ('default', 'paper', 'pd', 'nn_no_compensator', 'oracle_inverse')
+# name -> (preset, law); oracle_inverse wraps its law with the true dead-zone's inverse
+CONTROLLER_LAWS: Dict[str, Tuple[str, Law]] = {
+    'default': ('default', Law.ADAPTIVE_NN),
+    'paper': ('paper', Law.ADAPTIVE_NN),
+    'pd': ('default', Law.PD),
+    'nn_no_compensator': ('default', Law.NN_NO_COMPENSATOR),
+    'oracle_inverse': ('default', Law.NN_NO_COMPENSATOR),
+    'adaptive_inverse': ('inverse', Law.ADAPTIVE_INVERSE),
+}
+CONTROLLERS = tuple(CONTROLLER_LAWS)
 SCENARIOS = ('case1_no_deadzone', 'case1_deadzone', 'case2_deadzone', 'physical')
-ROW_KEYS = ('scenario', 'controller', 'control_rate', 'duration') + METRIC_KEYS
+DEADZONE_KEYS = ('deadzone_lower', 'deadzone_upper', 'slope_lower', 'slope_upper')
+ROW_KEYS = ('scenario', 'controller', 'control_rate', 'duration') + DEADZONE_KEYS + METRIC_KEYS \
+    + COMPENSATION_KEYS
+
+# issue 7: the random dead-zones, the plants they go on, and what the study compares on them
+RANDOM_RANGES = {'deadzone_lower': (-5.0, -1.0), 'deadzone_upper': (1.0, 6.0),
+                 'slope_lower': (0.5, 1.5), 'slope_upper': (0.5, 1.5)}
+RANDOM_PLANTS = ('case1_deadzone', 'case2_deadzone')
+RANDOM_CONTROLLERS = ('adaptive_inverse', 'default', 'nn_no_compensator', 'oracle_inverse', 'pd')
+RANDOM_BARS = {'rms_e1_ss': 2e-4, 'tv_u_ss': 10.0}   # every random dead-zone within these
 TRACES = 'traces.npz'    # key 'SCENARIO/CONTROLLER/QUANTITY', float32: enough for the figures
 
 
@@ -65,13 +87,12 @@ def controller_for(scenario: Scenario, name: str):
 
     ``default`` and ``paper`` run the adaptive law with that preset's gains; ``pd`` and
     ``nn_no_compensator`` are the ablations with the ``default`` gains; ``oracle_inverse`` is
-    ``nn_no_compensator`` followed by the exact inverse of the scenario's true dead-zone.
+    ``nn_no_compensator`` followed by the exact inverse of the scenario's true dead-zone;
+    ``adaptive_inverse`` is that law with the ``inverse`` preset (CONTROLLER_LAWS).
     """
     if name not in CONTROLLERS:
         raise ParameterError(f"controller {name!r} must be one of {', '.join(CONTROLLERS)}")
-    preset = name if name in PRESETS else 'default'
-    law = {'pd': Law.PD, 'nn_no_compensator': Law.NN_NO_COMPENSATOR,
-           'oracle_inverse': Law.NN_NO_COMPENSATOR}.get(name, Law.ADAPTIVE_NN)
+    preset, law = CONTROLLER_LAWS[name]
     gains = {field: getattr(PRESETS[preset], field)
              for field in PRESETS[preset].__dataclass_fields__}
     controller: AdaptiveController = build_controller(
@@ -94,45 +115,114 @@ def run(scenario: Scenario, controller: str, duration: float,
 
 def row(scenario: Scenario, controller: str, rate: float, duration: float,
         result: SimulationResult) -> Dict[str, object]:
+    trace = result.trace
     return {'scenario': scenario.name, 'controller': controller, 'control_rate': rate,
-            'duration': duration, **result.metrics}
+            'duration': duration, **{key: scenario.plant[key] for key in DEADZONE_KEYS},
+            **result.metrics,
+            **compensation_metrics(trace['t'], trace['u'], trace['v'], trace['u_dl'])}
 
 
-def _cell(value: object, width: int) -> str:
+def random_deadzone_scenarios(count: int, seed: int) -> List[Scenario]:
+    """``count`` seeded random dead-zones (RANDOM_RANGES), each on every plant of RANDOM_PLANTS.
+
+    The k-th dead-zone is the same on both plants; the scenario is named ``PLANT_rdzKK``.
+    """
+    rng = np.random.default_rng(seed)
+    zones = [{key: float(rng.uniform(*RANDOM_RANGES[key])) for key in DEADZONE_KEYS}
+             for _ in range(count)]
+    scenarios = []
+    for plant in RANDOM_PLANTS:
+        base = load_scenario(scenario_path(plant))
+        for k, zone in enumerate(zones):
+            scenarios.append(dataclasses.replace(base, name=f'{plant}_rdz{k:02d}',
+                                                 plant={**base.plant, **zone}))
+    return scenarios
+
+
+def _statistic(values: List[Optional[float]], worst) -> Optional[float]:
+    known = [v for v in values if v is not None]
+    return worst(known) if len(known) == len(values) and known else None
+
+
+def summarize(rows: Sequence[Dict[str, object]]) -> List[Dict[str, object]]:
+    """Per plant and controller over the random dead-zones: worst and median of each bar.
+
+    A diverged run has no steady-state metric: it makes the worst value null and counts as
+    outside the bars.
+    """
+    groups: Dict[Tuple[str, str], List[Dict[str, object]]] = {}
+    for r in rows:
+        groups.setdefault((str(r['scenario']).rsplit('_rdz', 1)[0], str(r['controller'])),
+                          []).append(r)
+    summary = []
+    for (plant, controller), members in groups.items():
+        entry: Dict[str, object] = {'plant': plant, 'controller': controller,
+                                    'runs': len(members)}
+        entry['within_bars'] = sum(all(m[k] is not None and m[k] <= bar
+                                       for k, bar in RANDOM_BARS.items()) for m in members)
+        for key in ('rms_e1_ss', 'tv_u_ss', 'max_u_after_1s'):
+            values = [m[key] for m in members]
+            entry[f'worst_{key}'] = _statistic(values, max)
+            entry[f'median_{key}'] = _statistic(values, statistics.median)
+        corr = [m['corr_udl_eta'] for m in members]
+        entry['worst_corr_udl_eta'] = _statistic(corr, min)
+        entry['median_corr_udl_eta'] = _statistic(corr, statistics.median)
+        summary.append(entry)
+    return summary
+
+
+SUMMARY_COLUMNS = ('within_bars', 'worst_rms_e1_ss', 'median_rms_e1_ss', 'worst_tv_u_ss',
+                   'median_tv_u_ss', 'worst_corr_udl_eta', 'worst_max_u_after_1s')
+
+
+def format_summary(summary: Sequence[Dict[str, object]]) -> str:
+    """The summary as a Markdown table; within_bars is 'n/runs'."""
+    return _markdown(('plant', 'controller') + SUMMARY_COLUMNS, 2, [
+        [e['plant'], e['controller'], f"{e['within_bars']}/{e['runs']}"]
+        + [e[c] for c in SUMMARY_COLUMNS[1:]] for e in summary])
+
+
+def _text(value: object) -> str:
     if value is None:
-        text = '-'
-    elif isinstance(value, bool):
-        text = 'yes' if value else 'no'
-    elif isinstance(value, float):
-        text = f'{value:.3g}'
-    else:
-        text = str(value)
-    return text.rjust(width)
+        return '-'
+    if isinstance(value, bool):
+        return 'yes' if value else 'no'
+    if isinstance(value, float):
+        return f'{value:.3g}'
+    return str(value)
 
 
-TABLE_COLUMNS = ('rms_e1_ss', 'max_e1_ss', 't_settle_001', 'max_u', 'rms_u', 'tv_u_ss',
-                 'zeta', 'diverged_at')
+def _markdown(names: Sequence[str], left: int, rows: Sequence[Sequence[object]]) -> str:
+    """A fixed-width Markdown table: the first ``left`` columns flush left, the others right."""
+    texts = [[_text(v) for v in r] for r in rows]
+    widths = [max([12, len(name)] + [len(t[i]) for t in texts]) for i, name in enumerate(names)]
+
+    def line(cells: Sequence[str]) -> str:
+        return '| ' + ' | '.join(c.ljust(w) if i < left else c.rjust(w)
+                                 for i, (c, w) in enumerate(zip(cells, widths))) + ' |'
+    return '\n'.join([line(names), '|' + '|'.join('-' * (w + 2) for w in widths) + '|']
+                     + [line(t) for t in texts])
+
+
+TABLE_COLUMNS = ('rms_e1_ss', 'max_e1_ss', 't_settle_001', 'max_u', 'tv_u_ss',
+                 'corr_udl_eta', 'max_u_after_1s', 'zeta', 'diverged_at')
 
 
 def format_table(rows: Sequence[Dict[str, object]]) -> str:
     """The rows as a fixed-width text table (also valid Markdown)."""
-    head = ['scenario'.ljust(18), 'controller'.ljust(18)] + [c.rjust(12) for c in TABLE_COLUMNS]
-    lines = ['| ' + ' | '.join(head) + ' |',
-             '|' + '|'.join('-' * (len(h) + 2) for h in head) + '|']
-    for r in rows:
-        cells = [str(r['scenario']).ljust(18), str(r['controller']).ljust(18)]
-        cells += [_cell(r[c], 12) for c in TABLE_COLUMNS]
-        lines.append('| ' + ' | '.join(cells) + ' |')
-    return '\n'.join(lines)
+    return _markdown(('scenario', 'controller') + TABLE_COLUMNS, 2,
+                     [[r['scenario'], r['controller']] + [r.get(c) for c in TABLE_COLUMNS]
+                      for r in rows])
 
 
 def write_outputs(rows: List[Dict[str, object]], traces: Dict[str, Dict[str, np.ndarray]],
                   out: Path) -> None:
-    """study.json, study.csv and the traces (``traces``: 'SCENARIO/CONTROLLER' -> trace)."""
+    """study.json, study.csv and, if any, the traces ('SCENARIO/CONTROLLER' -> trace)."""
     out.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(out / TRACES, **{f'{run}/{key}': trace[key].astype(np.float32)
-                                         for run, trace in traces.items()
-                                         for key in RUN_TRACE_KEYS})
+    if traces:
+        np.savez_compressed(out / TRACES, **{f'{run}/{key}': trace[key].astype(np.float32)
+                                             for run, trace in traces.items()
+                                             for key in RUN_TRACE_KEYS})
     (out / 'study.json').write_text(json.dumps(rows, indent=2) + '\n')
     with (out / 'study.csv').open('w', newline='') as f:
         writer = csv.DictWriter(f, fieldnames=ROW_KEYS)
@@ -151,34 +241,53 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--rate', type=float, default=None,
                         help='control rate in Hz (default: the scenario file\'s)')
     parser.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
+    parser.add_argument('--random-deadzones', type=int, default=0, metavar='N',
+                        help='instead of the scenarios: N seeded random dead-zones on the plants '
+                        f'of {" and ".join(RANDOM_PLANTS)}, no figures, plus summary.json')
+    parser.add_argument('--seed', type=int, default=1, help='seed of --random-deadzones')
     args = parser.parse_args(argv)
     if not args.duration > 0:
         parser.error('--duration must be > 0')
+    if args.random_deadzones < 0 or (args.random_deadzones and args.scenario):
+        parser.error('--random-deadzones takes N >= 0 and no --scenario')
     try:
-        scenarios = [load_scenario(scenario_path(s)) for s in args.scenario or SCENARIOS]
+        scenarios = random_deadzone_scenarios(args.random_deadzones, args.seed) \
+            if args.random_deadzones else \
+            [load_scenario(scenario_path(s)) for s in args.scenario or SCENARIOS]
     except ParameterError as err:
         print(f'study: {err}', file=sys.stderr)
         return 2
+    figures = not (args.no_figures or args.random_deadzones)
+    controllers = args.controller or (RANDOM_CONTROLLERS if args.random_deadzones else CONTROLLERS)
     rows: List[Dict[str, object]] = []
     every_trace: Dict[str, Dict[str, np.ndarray]] = {}
     for scenario in scenarios:
         traces = {}
-        for name in args.controller or CONTROLLERS:
+        for name in controllers:
             started = time.perf_counter()
             result = run(scenario, name, args.duration, args.rate)
             rate = args.rate or scenario.control_rate
             rows.append(row(scenario, name, rate, args.duration, result))
             traces[name] = result.trace
-            every_trace[f'{scenario.name}/{name}'] = result.trace
+            if not args.random_deadzones:
+                every_trace[f'{scenario.name}/{name}'] = result.trace
             print(f'  {scenario.name:18s} {name:18s} {time.perf_counter() - started:6.2f} s'
                   + ('  DIVERGED at t = %.3f s' % result.metrics['diverged_at']
                      if result.metrics['diverged'] else ''), file=sys.stderr)
-        if not args.no_figures:
+        if figures:
             _figures(scenario.name, traces, args.out)
     write_outputs(rows, every_trace, args.out)
     print(format_table(rows))
-    print(f'\nwrote {args.out / "study.json"}, {args.out / "study.csv"}, {args.out / TRACES}'
-          + ('' if args.no_figures else f' and figures in {args.out}/'))
+    if args.random_deadzones:
+        summary = summarize(rows)
+        (args.out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
+        print(f'\n{args.random_deadzones} random dead-zones, seed {args.seed}; within_bars: '
+              + ', '.join(f'{k} <= {v:g}' for k, v in RANDOM_BARS.items()) + '\n')
+        print(format_summary(summary))
+    print(f'\nwrote {args.out / "study.json"}, {args.out / "study.csv"}'
+          + (f', {args.out / TRACES} and figures in {args.out}/' if figures else
+             f', {args.out / TRACES}' if every_trace else '')
+          + (f', {args.out / "summary.json"}' if args.random_deadzones else ''))
     return 0
 
 

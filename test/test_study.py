@@ -8,9 +8,9 @@ def test_study_writes_one_row_per_scenario_and_controller(tmp_path, capsys):
     assert study.main(['--duration', '0.5', '--out', str(tmp_path)]) == 0
     rows = json.loads((tmp_path / 'study.json').read_text())
     pairs = {(r['scenario'], r['controller']) for r in rows}
-    assert len(rows) == len(pairs) == len(study.SCENARIOS) * len(study.CONTROLLERS) == 20
+    assert len(rows) == len(pairs) == len(study.SCENARIOS) * len(study.CONTROLLERS) == 24
     assert set(study.ROW_KEYS) == set(rows[0])
-    assert (tmp_path / 'study.csv').read_text().count('\n') == 21
+    assert (tmp_path / 'study.csv').read_text().count('\n') == 25
     assert (tmp_path / 'case2_deadzone_default.png').stat().st_size > 10_000
     assert '| case2_deadzone ' in capsys.readouterr().out
 
@@ -31,3 +31,20 @@ def test_study_refuses_a_bad_scenario_in_one_line(tmp_path, capsys):
     assert study.main(['--scenario', str(bad), '--out', str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count('\n') == 0 and "'b0'" in err and 'bad.yaml' in err
+
+
+def test_study_random_deadzones_runs_both_plants_and_writes_a_summary(tmp_path, capsys):
+    assert study.main(['--duration', '0.5', '--out', str(tmp_path), '--random-deadzones', '2',
+                       '--seed', '5', '--controller', 'pd', '--controller',
+                       'oracle_inverse']) == 0
+    rows = json.loads((tmp_path / 'study.json').read_text())
+    assert [r['scenario'] for r in rows[::2]] == ['case1_deadzone_rdz00', 'case1_deadzone_rdz01',
+                                                  'case2_deadzone_rdz00', 'case2_deadzone_rdz01']
+    assert rows[0]['deadzone_lower'] == rows[4]['deadzone_lower'] != rows[2]['deadzone_lower']
+    summary = json.loads((tmp_path / 'summary.json').read_text())
+    assert [(s['plant'], s['controller'], s['runs']) for s in summary] == [
+        ('case1_deadzone', 'pd', 2), ('case1_deadzone', 'oracle_inverse', 2),
+        ('case2_deadzone', 'pd', 2), ('case2_deadzone', 'oracle_inverse', 2)]
+    assert all(s['within_bars'] == 0 for s in summary)   # 0.5 s: no steady state yet
+    assert not list(tmp_path.glob('*.png'))
+    assert '| case2_deadzone | oracle_inverse |' in capsys.readouterr().out

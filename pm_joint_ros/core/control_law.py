@@ -8,7 +8,9 @@
     u_dl  = V_b^T Psi(W_b^T Y2),  Y2 = [u_dc, r/alpha, xi, ||W_b|| + ||V_b||, 1]   NN2, (16)-(18)
     u_dr  = -zeta p tanh(r p / alpha)                       (22), (23)
 
-The weight laws are integrated with forward Euler over one control period.
+The weight laws are integrated with forward Euler over one control period. The law
+``adaptive_inverse`` replaces NN2 by an adaptive inverse of the dead-zone (deadzone_inverse.py):
+``u = DI_hat(u_dc + u_dr)``, reported as ``u_dl = u_dc + u_dr - u`` so that (10) still holds.
 """
 from __future__ import annotations
 
@@ -20,6 +22,7 @@ from typing import Dict, NamedTuple, Optional
 import numpy as np
 
 from .deadzone import DeadZone
+from .deadzone_inverse import AdaptiveDeadZoneInverse, InverseBounds, InverseGains
 from .network import sigmoid
 from .reference import ReferenceSample
 
@@ -30,6 +33,8 @@ class Law(str, Enum):
     ADAPTIVE_NN = 'adaptive_nn'
     PD = 'pd'
     NN_NO_COMPENSATOR = 'nn_no_compensator'
+    # nn_no_compensator followed by an adaptive dead-zone inverse (deadzone_inverse.py)
+    ADAPTIVE_INVERSE = 'adaptive_inverse'
 
 
 @dataclass(frozen=True)
@@ -48,6 +53,12 @@ class Gains:
     leak_zeta: float = 0.05         # I_zeta of (23)
     alpha: float = 0.1              # alpha of (22) and Y2; the paper has 0.01
     xi: float = 0.01                # xi, the constant input of Y2
+    # the adaptive dead-zone inverse (law adaptive_inverse only; docs/compensator.md)
+    rate_breakpoint: float = 1000.0  # gamma_b: learning rate of the estimated breakpoints
+    rate_slope: float = 1.0          # gamma_q: learning rate of the estimated inverse slopes 1/m
+    inverse_smoothing: float = 0.05  # epsilon (V): width of the smooth switch between branches
+    branch_filter: float = 0.02      # tau (s): low-pass of the desired output choosing the branch
+    inverse_normalization: float = 0.01  # r_n (rad/s): the update is divided by 1 + (r/r_n)^2
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -55,6 +66,15 @@ class Gains:
                 raise ValueError(f'{f.name} = {getattr(self, f.name)} must be finite')
         if self.alpha <= 0.0:
             raise ValueError(f'alpha = {self.alpha} must be > 0')
+        for name in ('inverse_smoothing', 'branch_filter', 'inverse_normalization'):
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f'{name} = {getattr(self, name)} must be > 0')
+
+    @property
+    def inverse(self) -> InverseGains:
+        """The gains of the adaptive dead-zone inverse."""
+        return InverseGains(self.rate_breakpoint, self.rate_slope, self.inverse_smoothing,
+                            self.branch_filter, self.inverse_normalization)
 
 
 PRESETS: Dict[str, Gains] = {
@@ -62,6 +82,9 @@ PRESETS: Dict[str, Gains] = {
     'paper': Gains(alpha=0.01, leak_vb=-0.005, leak_wb=-0.005),
     # alpha = 0.1 and positive leakages: stable and smooth from 500 Hz up.
     'default': Gains(),
+    # for adaptive_inverse: the default with alpha = 0.12, the margin the sampled robust loop
+    # needs on the high-gain plant once the inverse's slope may be off by 1.5x (compensator.md)
+    'inverse': Gains(alpha=0.12),
 }
 
 
@@ -116,10 +139,13 @@ class AdaptiveController:
 
     def __init__(self, gains: Gains = PRESETS['default'],
                  structure: NetworkStructure = NetworkStructure(),
-                 law: Law = Law.ADAPTIVE_NN) -> None:
+                 law: Law = Law.ADAPTIVE_NN,
+                 inverse_bounds: InverseBounds = InverseBounds()) -> None:
         self.gains = gains
         self.structure = structure
         self.law = Law(law)
+        self.inverse = AdaptiveDeadZoneInverse(inverse_bounds) \
+            if self.law is Law.ADAPTIVE_INVERSE else None
         self.reset()
 
     def reset(self) -> None:
@@ -130,6 +156,8 @@ class AdaptiveController:
         self.w_b: np.ndarray = weights['W_b']
         self.v_b: np.ndarray = weights['V_b']
         self.zeta = 0.0
+        if self.inverse is not None:
+            self.inverse.reset()
         n, m = self.structure.hidden_dynamics, self.structure.hidden_compensator
         self._psi_a = np.ones(n + 1)
         self._psi_b = np.ones(m + 1)
@@ -155,7 +183,8 @@ class AdaptiveController:
 
     def weights_finite(self) -> bool:
         return bool(np.isfinite(self.v_a).all() and np.isfinite(self.v_b).all()
-                    and np.isfinite(self.w_b).all() and math.isfinite(self.zeta))
+                    and np.isfinite(self.w_b).all() and math.isfinite(self.zeta)
+                    and (self.inverse is None or self.inverse.finite()))
 
     def step(self, y1: float, y2: float, ref: ReferenceSample, dt: float) -> ControlOutput:
         """Compute u from the state sampled now, then advance the weight laws by dt."""
@@ -200,6 +229,13 @@ class AdaptiveController:
         p = 1.0 + norm_y2 + norm_wb * norm_y2 + norm_vb * norm_y2         # (20)
         th = math.tanh(r * p / g.alpha)
         u_dr = -self.zeta * p * th                                          # (22)
+        if self.inverse is not None:
+            # adaptive inverse: the desired actuator output u_dc + u_dr goes through the inverse
+            # of the estimated dead-zone; u_dl is what that adds, so that (10) still holds
+            v_desired = u_dc + u_dr
+            shaping = g.inverse
+            u_dl = v_desired - self.inverse.command(v_desired, shaping, dt)
+            self.inverse.update(r, shaping, dt)
         u = u_dc - u_dl + u_dr                                              # (10)
 
         # weight laws, forward Euler over dt: w += dt gamma (r (...) - I w), written as

@@ -60,3 +60,24 @@ def compute_metrics(t: Sequence[float], e1: Sequence[float], u: Sequence[float],
     metrics['diverged'] = diverged_at is not None
     metrics['diverged_at'] = diverged_at
     return metrics
+
+
+COMPENSATION_KEYS = ('corr_udl_eta', 'max_u_after_1s')
+START_UP = 1.0   # s: |u| is checked against the input limit after the start-up transient
+
+
+def compensation_metrics(t: Sequence[float], u: Sequence[float], v: Sequence[float],
+                         u_dl: Sequence[float]) -> Dict[str, Optional[float]]:
+    """Is the compensator doing the work? (issue 7)
+
+    ``corr_udl_eta``: correlation over t >= 5 s of the compensation term ``u_dl`` of (10) with
+    the actuator's effect ``eta = v - u`` (``D(u) - u`` of (9) when there is no input limit);
+    None when either is constant (no compensator, or no dead-zone). ``max_u_after_1s``: the
+    largest ``|u|`` after the start-up transient.
+    """
+    t, u, v, u_dl = (np.asarray(a, dtype=float) for a in (t, u, v, u_dl))
+    ss = t >= STEADY_STATE_START
+    eta, comp = v[ss] - u[ss], u_dl[ss]
+    corr = float(np.corrcoef(comp, eta)[0, 1]) \
+        if comp.size > 1 and np.ptp(comp) > 0.0 and np.ptp(eta) > 0.0 else None
+    return {'corr_udl_eta': corr, 'max_u_after_1s': _max_abs(u[t >= START_UP])}

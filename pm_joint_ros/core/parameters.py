@@ -15,6 +15,7 @@ import yaml
 
 from .control_law import PRESETS, AdaptiveController, Gains, Law, NetworkStructure
 from .deadzone import Actuator, DeadZone
+from .deadzone_inverse import InverseBounds
 from .model import Disturbance, MusclePair, NormalizedPlant, PhysicalPlant
 from .reference import MinimumJerkStep, MultiSine, Reference, Sine
 from .simulation import PlantSetup
@@ -79,10 +80,12 @@ CONTROL_RATE = ParameterSpec('control_rate', 1000.0, 'Control rate in Hz: the co
 
 CONTROLLER_PARAMETERS: Tuple[ParameterSpec, ...] = (
     CONTROL_RATE,
-    ParameterSpec('law', Law.ADAPTIVE_NN.value, 'Control law: the paper\'s adaptive_nn, or the '
-                  'ablations pd and nn_no_compensator', choices=tuple(x.value for x in Law)),
-    ParameterSpec('preset', 'default', 'Gain preset: paper (Sec. IV as printed) or default '
-                  '(alpha = 0.1, positive leakages)', choices=tuple(PRESETS)),
+    ParameterSpec('law', Law.ADAPTIVE_NN.value, 'Control law: the paper\'s adaptive_nn, the '
+                  'ablations pd and nn_no_compensator, or adaptive_inverse (nn_no_compensator '
+                  'followed by an adaptive dead-zone inverse)', choices=tuple(x.value for x in Law)),
+    ParameterSpec('preset', 'default', 'Gain preset: paper (Sec. IV as printed), default '
+                  '(alpha = 0.1, positive leakages) or inverse (the default with alpha = 0.12, '
+                  'for adaptive_inverse)', choices=tuple(PRESETS)),
     _gain_spec('k', 'k of (7): filtered error r = k e1 + e2, 1/s', 1e-3, 1e3),
     _gain_spec('feedback_gain', 'K_r of (13): feedback on r, 1/s', 0.0, 1e4),
     _gain_spec('rate_va', 'gamma_Va: learning rate of NN1 output weights (14)', 0.0, 1e3),
@@ -96,6 +99,16 @@ CONTROLLER_PARAMETERS: Tuple[ParameterSpec, ...] = (
     _gain_spec('alpha', 'alpha: smoothing width of tanh in the robust term (22) and scale of '
                'r in Y2', 1e-4, 1e2),
     _gain_spec('xi', 'xi: constant input of NN2 (Y2)', -1e2, 1e2),
+    _gain_spec('rate_breakpoint', 'gamma_b: learning rate of the estimated dead-zone '
+               'breakpoints (adaptive_inverse)', 0.0, 1e6),
+    _gain_spec('rate_slope', 'gamma_q: learning rate of the estimated inverse slopes 1/m '
+               '(adaptive_inverse)', 0.0, 1e6),
+    _gain_spec('inverse_smoothing', 'epsilon: width of the smooth switch between the two '
+               'branches of the inverse (adaptive_inverse), V', 1e-4, 1e2),
+    _gain_spec('branch_filter', 'tau: time constant of the low-pass of the desired output that '
+               'chooses the branch of the inverse (adaptive_inverse), s', 1e-6, 1e2),
+    _gain_spec('inverse_normalization', 'r_n: the inverse update is divided by 1 + (r/r_n)^2 '
+               '(adaptive_inverse), rad/s', 1e-6, 1e6),
     ParameterSpec('hidden_dynamics', 11, 'n: hidden units of NN1 (fixed once started)', 1, 10000),
     ParameterSpec('hidden_compensator', 21, 'm: hidden units of NN2 (fixed once started)',
                   1, 10000),
@@ -109,6 +122,13 @@ CONTROLLER_PARAMETERS: Tuple[ParameterSpec, ...] = (
     ParameterSpec('state_timeout', 0.5, 'Seconds (of the node clock) without a valid '
                   'joint_states after which the controller stops commanding (publishes 0 V '
                   'once); 0 disables', 0.0, 3600.0, dynamic=True),
+    ParameterSpec('inverse_slope_min', 0.25, 'adaptive_inverse: prior lower bound of the '
+                  'dead-zone slopes (projection; fixed once started)', 1e-3, 1e3),
+    ParameterSpec('inverse_slope_max', 2.0, 'adaptive_inverse: prior upper bound of the '
+                  'dead-zone slopes, also the initial estimate (projection; fixed once started)',
+                  1e-3, 1e3),
+    ParameterSpec('inverse_breakpoint_max', 20.0, 'adaptive_inverse: prior bound of |b1|, '
+                  '|b2| (projection; fixed once started), V', 0.0, 1e4),
     ParameterSpec('reference', 'sine', 'Reference trajectory theta_d(t): sine, multisine or '
                   'min_jerk_step', choices=('sine', 'multisine', 'min_jerk_step')),
     ParameterSpec('reference_amplitude', 1.0, 'Sine amplitude, rad', 0.0, 10.0),
@@ -217,8 +237,14 @@ def build_structure(values: Mapping[str, Value]) -> NetworkStructure:
                             float(values['initial_input_weight']), int(values['seed']))
 
 
+def build_inverse_bounds(values: Mapping[str, Value]) -> InverseBounds:
+    return InverseBounds(float(values['inverse_slope_min']), float(values['inverse_slope_max']),
+                         float(values['inverse_breakpoint_max']))
+
+
 def build_controller(values: Mapping[str, Value]) -> AdaptiveController:
-    return AdaptiveController(build_gains(values), build_structure(values), Law(values['law']))
+    return AdaptiveController(build_gains(values), build_structure(values), Law(values['law']),
+                              build_inverse_bounds(values))
 
 
 def build_reference(values: Mapping[str, Value]) -> Reference:

@@ -1,0 +1,106 @@
+"""Adaptive inverse of an unknown nonsymmetric dead-zone (after Tao and Kokotovic), smoothed near 0.
+
+The dead-zone of Sec. II-A with slopes (SPEC §2), ``D(u) = m_r (u - b_r)`` for ``u >= b_r``
+(``b_r = b2``), ``m_l (u - b_l)`` for ``u <= b_l`` (``b_l = b1``), 0 in between, has the inverse
+``u = b_r + q_r v`` for ``v > 0`` and ``u = b_l + q_l v`` for ``v < 0``, with ``q = 1/m``. That
+inverse is linear in its parameters ``phi* = [b_r, q_r, b_l, q_l]``. The controller never sees
+``phi*``: it keeps an estimate ``phi`` and sends ``u = phi^T psi(v)`` with the regressor
+
+    psi(v) = [s, s v, 1 - s, (1 - s) v],   s = (1 + tanh(v_f / epsilon)) / 2
+
+(``v_f``: the desired output low-passed with time constant ``tau``; it picks the branch, so that
+a desired output wavering around 0 does not make ``u`` jump between the breakpoints). On the
+right branch (``s = 1``), whenever ``u >= b_r``,
+
+    D(u) - v = m_r (u - b_r) - v = m_r (phi - phi*)^T psi(v),
+
+and the same with ``m_l`` on the left: the output error is linear in the parameter error, with an
+unknown positive factor. In the filtered-error dynamics ``r' = ... + b0 (D(u) - v)`` (eqs.
+(9)-(12)) the gradient law ``phi' = -Gamma r psi / n`` cancels, for ``n = 1``, the cross term of
+``r^2/2 + (b0 m / 2) phi_tilde^T Gamma^-1 phi_tilde`` without knowing ``b0`` or ``m``. The
+normalization ``n = 1 + (r / r_n)^2`` leaves the law unchanged in steady state (``|r| << r_n``)
+and stops the start-up transient (``|r|`` of several rad/s, caused by ``y(0)``, not by the
+dead-zone) from driving the estimates. A projection onto a box of prior bounds keeps every
+estimate bounded and every slope positive. The discrete-time argument and its assumptions are in
+docs/compensator.md.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class InverseBounds:
+    """Prior bounds of the dead-zone, the box the estimates are projected onto.
+
+    Only bounds, never the values: slopes in [slope_min, slope_max], breakpoints within
+    breakpoint_max of zero. The initial estimate has breakpoints 0 and the steepest slope
+    allowed, slope_max: the loop gain ``b0 m q`` then starts at or below ``b0``, never above.
+    """
+
+    slope_min: float = 0.25
+    slope_max: float = 2.0
+    breakpoint_max: float = 20.0
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.slope_min <= self.slope_max < math.inf:
+            raise ValueError(f'slope bounds [{self.slope_min}, {self.slope_max}] must satisfy '
+                             '0 < inverse_slope_min <= inverse_slope_max')
+        if not 0.0 <= self.breakpoint_max < math.inf:
+            raise ValueError(f'inverse_breakpoint_max = {self.breakpoint_max} must be >= 0')
+
+
+@dataclass(frozen=True)
+class InverseGains:
+    """Learning rates and shaping of the adaptive inverse (may change while running)."""
+
+    rate_breakpoint: float   # gamma_b: learning rate of b_r, b_l
+    rate_slope: float        # gamma_q: learning rate of q_r = 1/m_r, q_l = 1/m_l
+    smoothing: float         # epsilon (V): width of the smooth switch between the branches
+    branch_filter: float     # tau (s): time constant of the low-pass v_f choosing the branch
+    normalization: float     # r_n (rad/s): the update is divided by n = 1 + (r / r_n)^2
+
+
+class AdaptiveDeadZoneInverse:
+    """The estimate phi = [b_r, q_r, b_l, q_l], the inverse u = phi^T psi(v) and its update."""
+
+    def __init__(self, bounds: InverseBounds = InverseBounds()) -> None:
+        self.bounds = bounds
+        b_max = bounds.breakpoint_max
+        self._low = np.array([0.0, 1.0 / bounds.slope_max, -b_max, 1.0 / bounds.slope_max])
+        self._high = np.array([b_max, 1.0 / bounds.slope_min, 0.0, 1.0 / bounds.slope_min])
+        self.phi = np.zeros(4)
+        self.psi = np.zeros(4)
+        self.v_filtered = 0.0
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the initial estimate: breakpoints 0, slopes slope_max (q = 1/slope_max)."""
+        self.phi[:] = (0.0, self._low[1], 0.0, self._low[3])
+        self.psi[:] = 0.0
+        self.v_filtered = 0.0
+
+    def finite(self) -> bool:
+        return bool(np.isfinite(self.phi).all() and math.isfinite(self.v_filtered))
+
+    def command(self, v: float, gains: InverseGains, dt: float) -> float:
+        """u = phi^T psi(v): the input the estimated dead-zone turns into the output v."""
+        self.v_filtered += min(dt / gains.branch_filter, 1.0) * (v - self.v_filtered)
+        s = 0.5 * (1.0 + math.tanh(self.v_filtered / gains.smoothing))
+        psi = self.psi
+        psi[0], psi[1], psi[2], psi[3] = s, s * v, 1.0 - s, (1.0 - s) * v
+        return float(np.dot(self.phi, psi))
+
+    def update(self, r: float, gains: InverseGains, dt: float) -> None:
+        """phi <- Proj(phi - dt Gamma r psi / n), psi of the last command (forward Euler)."""
+        scale = dt * r / (1.0 + (r / gains.normalization) ** 2)
+        step_b, step_q = scale * gains.rate_breakpoint, scale * gains.rate_slope
+        psi = self.psi
+        self.phi[0] -= step_b * psi[0]
+        self.phi[1] -= step_q * psi[1]
+        self.phi[2] -= step_b * psi[2]
+        self.phi[3] -= step_q * psi[3]
+        np.clip(self.phi, self._low, self._high, out=self.phi)
