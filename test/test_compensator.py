@@ -22,7 +22,7 @@ from pm_joint_ros.core.reference import ReferenceSample
 from pm_joint_ros.core.simulation import simulate
 from pm_joint_ros.sil import run_sil
 
-from conftest import CONFIG, new_domain_id
+from conftest import CONFIG, new_domain_id, run_cache
 
 TAU = 0.02
 GAINS = InverseGains(rate_breakpoint=1000.0, rate_slope=1.0, smoothing=0.05, branch_filter=TAU,
@@ -79,28 +79,34 @@ def test_inverse_preset_differs_from_default_only_in_alpha():
     assert PRESETS['inverse'] == dataclasses.replace(PRESETS['default'], alpha=0.12)
 
 
-@pytest.fixture(scope='module')
-def runs(scenarios):
-    cache = {}
-
-    def get(scenario, controller):
-        key = (scenario.name, controller)
-        if key not in cache:
-            cache[key] = study.row(scenario, controller, scenario.control_rate, 20.0,
-                                   study.run(scenario, controller, 20.0))
-        return cache[key]
-    return get
-
-
 def without_deadzone(scenario):
     zone = {'deadzone_lower': 0.0, 'deadzone_upper': 0.0, 'slope_lower': 1.0, 'slope_upper': 1.0}
     return dataclasses.replace(scenario, name=scenario.name + '_without',
                                plant={**scenario.plant, **zone})
 
 
+RANDOM = study.random_deadzone_scenarios(20, 1)
+FIRST_RANDOM = [s for s in RANDOM if s.name[-2:] in ('00', '01', '02')]
+
+
+@pytest.fixture(scope='module')
+def runs(scenarios):
+    """``get(name, controller)``: the study's row of a 20 s run, each run computed once."""
+    every = {**scenarios, **{s.name: s for s in FIRST_RANDOM}}
+    every.update({f'{n}_without': without_deadzone(scenarios[n])
+                  for n in ('case1_deadzone', 'case2_deadzone')})
+    result = run_cache(every, 20.0)
+
+    def get(name, controller):
+        scenario = every[name]
+        return study.row(scenario, controller, scenario.control_rate, 20.0,
+                         result(name, controller))
+    return get
+
+
 @pytest.mark.parametrize('name', ['case1_deadzone', 'case2_deadzone'])
-def test_adaptive_inverse_meets_the_bars_on_the_papers_dead_zone(runs, scenarios, name):
-    row = runs(scenarios[name], 'adaptive_inverse')
+def test_adaptive_inverse_meets_the_bars_on_the_papers_dead_zone(runs, name):
+    row = runs(name, 'adaptive_inverse')
     assert not row['diverged']
     assert row['rms_e1_ss'] <= 1e-4
     assert row['tv_u_ss'] <= 5.0
@@ -109,28 +115,22 @@ def test_adaptive_inverse_meets_the_bars_on_the_papers_dead_zone(runs, scenarios
 
 
 @pytest.mark.parametrize('name', ['case1_deadzone', 'case2_deadzone'])
-def test_with_dead_zone_adaptive_inverse_tracks_as_well_as_the_oracle_and_as_without(
-        runs, scenarios, name):
-    with_zone = runs(scenarios[name], 'adaptive_inverse')['rms_e1_ss']
-    assert with_zone <= runs(scenarios[name], 'oracle_inverse')['rms_e1_ss']
-    assert with_zone <= runs(without_deadzone(scenarios[name]), 'adaptive_inverse')['rms_e1_ss']
+def test_with_dead_zone_adaptive_inverse_tracks_as_well_as_the_oracle_and_as_without(runs, name):
+    with_zone = runs(name, 'adaptive_inverse')['rms_e1_ss']
+    assert with_zone <= runs(name, 'oracle_inverse')['rms_e1_ss']
+    assert with_zone <= runs(f'{name}_without', 'adaptive_inverse')['rms_e1_ss']
 
 
-def test_without_dead_zone_adaptive_inverse_is_no_worse_than_nn_no_compensator(runs, scenarios):
-    scenario = scenarios['case1_no_deadzone']
-    assert runs(scenario, 'adaptive_inverse')['rms_e1_ss'] <= \
-        runs(scenario, 'nn_no_compensator')['rms_e1_ss']
-    assert runs(scenario, 'adaptive_inverse')['tv_u_ss'] <= 5.0
+def test_without_dead_zone_adaptive_inverse_is_no_worse_than_nn_no_compensator(runs):
+    inverse = runs('case1_no_deadzone', 'adaptive_inverse')
+    assert inverse['rms_e1_ss'] <= runs('case1_no_deadzone', 'nn_no_compensator')['rms_e1_ss']
+    assert inverse['tv_u_ss'] <= 5.0
 
 
-RANDOM = study.random_deadzone_scenarios(20, 1)
-
-
-@pytest.mark.parametrize('scenario', [s for s in RANDOM if s.name[-2:] in ('00', '01', '02')],
-                         ids=lambda s: s.name)
+@pytest.mark.parametrize('name', [s.name for s in FIRST_RANDOM])
 def test_the_first_three_random_dead_zones_of_seed_1_are_within_2e_4_rad_and_10_per_s(
-        runs, scenario):
-    row = runs(scenario, 'adaptive_inverse')
+        runs, name):
+    row = runs(name, 'adaptive_inverse')
     assert row['rms_e1_ss'] <= 2e-4 and row['tv_u_ss'] <= 10.0
 
 
