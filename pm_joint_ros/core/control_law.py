@@ -82,8 +82,9 @@ PRESETS: Dict[str, Gains] = {
     'paper': Gains(alpha=0.01, leak_vb=-0.005, leak_wb=-0.005),
     # alpha = 0.1 and positive leakages: stable and smooth from 500 Hz up.
     'default': Gains(),
-    # for adaptive_inverse: the default with alpha = 0.12, the margin the sampled robust loop
-    # needs on the high-gain plant once the inverse's slope may be off by 1.5x (compensator.md)
+    # for adaptive_inverse: the default with alpha = 0.12, which keeps the sampled robust loop's
+    # gain T b0 m q (K_r + zeta p^2 / alpha) below 2 on Case 2 with slopes up to 1.5 (C3 of
+    # docs/compensator.md; alpha = 0.1 chatters on one of the 40 random dead-zones)
     'inverse': Gains(alpha=0.12),
 }
 
