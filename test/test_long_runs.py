@@ -1,0 +1,58 @@
+"""Long runs with the `default` preset: the weights stay bounded and tracking does not decay.
+
+One hour of simulated time through the offline simulation (the nodes' step functions), and five
+minutes through the nodes in lockstep. Marked slow: `tools/run_tests.sh -m slow` runs them
+(CI does); the default run leaves them out.
+"""
+import numpy as np
+import pytest
+
+from pm_joint_ros.sil import run_sil
+
+from conftest import CONFIG, new_domain_id, rms_between, run_cache
+
+pytestmark = pytest.mark.slow
+
+HOUR = 3600.0
+SCENARIOS = ('case1_deadzone', 'case2_deadzone', 'case1_no_deadzone')
+
+
+@pytest.fixture(scope='module')
+def hour_runs(scenarios):
+    return run_cache(scenarios, HOUR)
+
+
+# Largest values seen over the hour, in all three scenarios: ||V_a|| 0.334, ||V_b|| 0.452,
+# ||W_b|| 1.024, zeta 1.574, all in the first half hour. The bound asserted is twice that.
+BOUNDS = {'norm_Va': 0.67, 'norm_Vb': 0.9, 'norm_Wb': 2.05, 'zeta': 3.15}
+
+
+@pytest.mark.parametrize('name', SCENARIOS)
+def test_over_one_hour_every_weight_norm_and_zeta_stay_bounded_and_do_not_grow(hour_runs,
+                                                                               name):
+    result = hour_runs(name)
+    state = result.adaptive_state
+    assert result.metrics['diverged_at'] is None and state['t'][-1] >= HOUR - 1.0
+    second_half = state['t'] >= HOUR / 2
+    for key, bound in BOUNDS.items():
+        assert np.max(np.abs(state[key])) <= bound, key
+        assert np.max(np.abs(state[key][second_half])) <= \
+            np.max(np.abs(state[key][~second_half])), key
+
+
+@pytest.mark.parametrize('name', SCENARIOS)
+def test_over_one_hour_the_last_10_minutes_track_within_2x_of_minutes_1_to_10(hour_runs, name):
+    """Measured: 1.21x (Case 1), 1.23x (Case 2), 1.87x (no dead-zone)."""
+    result = hour_runs(name)
+    last, first = rms_between(result.trace, HOUR - 600.0, HOUR), rms_between(result.trace, 60.0,
+                                                                            600.0)
+    assert last <= 2 * first
+
+
+def test_five_minutes_of_lockstep_through_the_nodes_do_not_decay():
+    """The last minute tracks within 2x of seconds 5-60 (measured 1.72x), every instant in."""
+    result = run_sil(CONFIG / 'case1_deadzone.yaml', 300.0, domain_id=new_domain_id(),
+                     executor_kind='events')        # 3x faster; equal to the single-threaded
+    trace = result.samples.trace()
+    assert trace['t'].size == 300_000 and np.isfinite(trace['e1']).all()
+    assert rms_between(trace, 240.0, 300.0) <= 2 * rms_between(trace, 5.0, 60.0)
