@@ -7,7 +7,7 @@ Writes ``study.json`` (one row per scenario x controller, keys of SPEC §5 and t
 metrics), ``study.csv``, ``traces.npz`` (each run's trace, for ``plot``) and PNG figures in the
 manner of the paper's Figs. 2-9. With ``--random-deadzones N`` it runs instead N seeded random
 dead-zones on the plants of Case 1 and Case 2, without figures or traces, and adds
-``summary.json``: per plant and controller, the worst and median of each bar of issue 7.
+``summary.json``: per plant and controller, the worst and median of each compensator bar (README).
 """
 from __future__ import annotations
 
@@ -45,7 +45,7 @@ DEADZONE_KEYS = ('deadzone_lower', 'deadzone_upper', 'slope_lower', 'slope_upper
 ROW_KEYS = ('scenario', 'controller', 'control_rate', 'duration') + DEADZONE_KEYS + METRIC_KEYS \
     + COMPENSATION_KEYS
 
-# issue 7: the random dead-zones, the plants they go on, and what the study compares on them
+# The random dead-zones, the plants they go on, and what the study compares on them
 RANDOM_RANGES = {'deadzone_lower': (-5.0, -1.0), 'deadzone_upper': (1.0, 6.0),
                  'slope_lower': (0.5, 1.5), 'slope_upper': (0.5, 1.5)}
 RANDOM_PLANTS = ('case1_deadzone', 'case2_deadzone')

@@ -68,7 +68,7 @@ START_UP = 1.0   # s: |u| is checked against the input limit after the start-up 
 
 def compensation_metrics(t: Sequence[float], u: Sequence[float], v: Sequence[float],
                          u_dl: Sequence[float]) -> Dict[str, Optional[float]]:
-    """Is the compensator doing the work? (issue 7)
+    """Is the compensator doing the work?
 
     ``corr_udl_eta``: correlation over t >= 5 s of the compensation term ``u_dl`` of (10) with
     the actuator's effect ``eta = v - u`` (``D(u) - u`` of (9) when there is no input limit);
