@@ -5,9 +5,11 @@
 
 Subscribes raw (the CDR bytes as they came over the wire, not re-serialized) and stamps each
 message with its receive time on the node's clock (simulated time under ``use_sim_time``).
-Topics of SPEC §7 are subscribed at once; any other name once it appears in the graph. The bag is
-flushed every ``flush_period`` s of wall time, so a killed recorder loses at most that much, and
-closed (summary and metadata.yaml) on Ctrl-C, SIGTERM or when the node is destroyed.
+By default it records the topics of SPEC §7 and ``diagnostics`` (the nodes' counters of refused
+input, timeouts and resets), all subscribed at once; any other name once it appears in the
+graph. The bag is flushed every ``flush_period`` s of wall time, so a killed recorder loses at
+most that much, and closed (summary and metadata.yaml) on Ctrl-C, SIGTERM or when the node is
+destroyed.
 """
 from __future__ import annotations
 
@@ -18,6 +20,7 @@ from pathlib import Path
 from typing import Dict, List, Type
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
@@ -27,10 +30,12 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from .bag import STORAGES, BagError, BagWriter
 from .core.parameters import ParameterError
 from .entry import run_node
-from .interface import STREAM_QOS
+from .interface import DIAGNOSTICS, STREAM_QOS
 from .run_topics import RUN_TOPIC_TYPES, type_name
 
 DISCOVERY_PERIOD = 0.5    # s between looks at the graph for topics of unknown type
+# What is recorded by default: the run's topics and the nodes' diagnostics, types known.
+RECORDED_TYPES: Dict[str, Type] = {**RUN_TOPIC_TYPES, DIAGNOSTICS: DiagnosticArray}
 
 
 def default_output() -> str:
@@ -49,7 +54,7 @@ class RecorderNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('recorder', **kwargs)
-        topics = self._declare('topics', list(RUN_TOPIC_TYPES),
+        topics = self._declare('topics', list(RECORDED_TYPES),
                                'topics to record (relative names follow the namespace)')
         storage = self._declare('storage', 'mcap', 'rosbag2 storage: mcap or sqlite3',
                                 additional_constraints=f"one of {', '.join(STORAGES)}")
@@ -69,8 +74,8 @@ class RecorderNode(Node):
         self.types: Dict[str, str] = {}          # absolute topic name -> type name
         self.pending: List[str] = []             # names whose type the graph has not shown yet
         for topic in topics:
-            if topic in RUN_TOPIC_TYPES:
-                self._subscribe(self.resolve_topic_name(topic), RUN_TOPIC_TYPES[topic],
+            if topic in RECORDED_TYPES:
+                self._subscribe(self.resolve_topic_name(topic), RECORDED_TYPES[topic],
                                 STREAM_QOS)
             else:
                 self.pending.append(self.resolve_topic_name(topic))

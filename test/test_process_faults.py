@@ -51,7 +51,8 @@ def stop(child) -> int:
 
 def recorded(bag):
     """The messages of a closed bag per topic, with their receive times (ns, wall clock)."""
-    types = {'/joint_states': JointState, '/voltage_command': Float64}
+    types = {'/joint_states': JointState, '/voltage_command': Float64,
+             '/diagnostics': DiagnosticArray}
     messages = defaultdict(list)
     with Reader(bag) as reader:
         for connection, timestamp, data in reader.messages():
@@ -64,6 +65,21 @@ def recorded(bag):
 def stamps(messages):
     """Header stamps (ns): when the plant published, whenever the recorder got to them."""
     return np.array([Time.from_msg(msg.header.stamp).nanoseconds for _, msg in messages])
+
+
+def nothing_lost(watcher, bag, since: int = 0) -> bool:
+    """Every state the watcher got is in the bag, from the recorder's first after ``since``
+    (its discovery of the plant) to its last (its closing moment)."""
+    kept = stamps(bag['/joint_states'])
+    first, last = kept[kept > since].min(), kept.max()
+    return {stamp for stamp in watcher.samples.states if first <= stamp <= last} <= \
+        set(kept.tolist())
+
+
+def last_counters(messages, node):
+    """The counters of ``node`` in the last of its diagnostics in the bag."""
+    mine = [msg for _, msg in messages if msg.status[0].name.endswith(node)]
+    return counters_of(mine[-1])
 
 
 def received(messages):
@@ -138,17 +154,19 @@ def watched(domain_id, tmp_path):
 
 def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(watched, domain_id):
     watcher, executor, children, close_bag = watched
+    controller = start('controller', domain_id)        # first: no command timeout at start
+    children.append(controller)
+    assert spin_until(executor, lambda: 'controller' in watcher.counters)
     plant = start('plant', domain_id, 'command_timeout:=0.3')
-    controller = start('controller', domain_id)
-    children += [plant, controller]
+    children.append(plant)
     assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
-    timeouts = watcher.counter('plant', 'command_timeouts')     # 1 if the start timed out
+    timeouts = watcher.counter('plant', 'command_timeouts')
     killed = time.time_ns()
     kill(controller)
-    states = len(watcher.samples.states)
     assert spin_until(executor,
                       lambda: watcher.counter('plant', 'command_timeouts') == timeouts + 1)
-    assert spin_until(executor, lambda: len(watcher.samples.states) > states + 100)
+    assert spin_until(executor, lambda: between(np.fromiter(watcher.samples.states, int),
+                                                killed) > 100)    # published after the kill
     assert plant.poll() is None
     commands = len(watcher.samples.commands)
     restarted = time.time_ns()
@@ -164,7 +182,10 @@ def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(watche
     assert status == 0
     assert between(received(bag['/voltage_command']), 0, restarted) > 100   # the first one's
     assert between(stamps(bag['/joint_states']), killed, restarted) > 100   # the plant went on
+    assert nothing_lost(watcher, bag)
     assert between(received(bag['/voltage_command']), restarted) > 100      # the new one's
+    # the recording shows the time-out (and any later one a stalled machine may add)
+    assert last_counters(bag['/diagnostics'], 'plant')['command_timeouts'] >= timeouts + 1
 
 
 def test_killed_plant_stops_the_controller_and_a_new_plant_tracks(watched, domain_id):
@@ -194,3 +215,5 @@ def test_killed_plant_stops_the_controller_and_a_new_plant_tracks(watched, domai
     assert between(stamps(bag['/joint_states']), 0, killed) > 100
     assert 0.0 in [msg.data for _, msg in bag['/voltage_command']]     # the one 0 V command
     assert between(stamps(bag['/joint_states']), restarted) > 100     # the new plant's
+    assert nothing_lost(watcher, bag, since=restarted)      # the new plant's, once found
+    assert last_counters(bag['/diagnostics'], 'controller')['state_timeouts'] >= timeouts + 1

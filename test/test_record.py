@@ -44,6 +44,15 @@ RUN_TOPICS = {'/joint_states': 'sensor_msgs/msg/JointState',
               '/reference': 'sensor_msgs/msg/JointState',
               '/controller_state': 'std_msgs/msg/Float64MultiArray',
               '/clock': 'rosgraph_msgs/msg/Clock'}
+RECORDED = {**RUN_TOPICS, '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
+
+
+def assert_recorded(topics: dict) -> None:
+    """Every run topic with its type, and besides them only the nodes' diagnostics (which a
+    run shorter than their 1 s period of wall time may not have published yet)."""
+    assert RUN_TOPICS.items() <= topics.items() <= RECORDED.items()
+
+
 WAIT = 60.0   # s: hang guard for subprocesses, not a timing
 DURATION = 0.5     # s simulated per recorded run
 INSTANTS = 500     # control instants in it, at 1 kHz
@@ -95,7 +104,7 @@ def stamp_ns(stamp) -> int:
 
 def test_mcap_bag_has_every_run_topic_with_its_type(mcap_run):
     _, bag = mcap_run
-    assert {topic: schema for topic, schema, *_ in mcap_messages(bag)} == RUN_TOPICS
+    assert_recorded({topic: schema for topic, schema, *_ in mcap_messages(bag)})
 
 
 def test_mcap_bag_counts_equal_what_the_monitor_received(mcap_run):
@@ -136,8 +145,9 @@ def test_bag_metadata_is_version_9_with_the_offered_qos(mcap_run):
     info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     assert (info['version'], info['storage_identifier']) == (9, 'mcap')
     topics = {t['topic_metadata']['name']: t for t in info['topics_with_message_count']}
-    assert set(topics) == set(RUN_TOPICS)
-    for name, topic in topics.items():
+    assert set(RUN_TOPICS) <= set(topics) <= set(RECORDED)
+    for name in RUN_TOPICS:
+        topic = topics[name]
         qos, = topic['topic_metadata']['offered_qos_profiles']    # one publisher each
         assert (qos['reliability'], qos['durability']) == ('reliable', 'volatile'), name
         assert topic['topic_metadata']['type_description_hash'].startswith('RIHS01_')
@@ -150,7 +160,7 @@ def test_sqlite3_bag_counts_and_values_equal_the_live_ones(sqlite_run):
     assert yaml.safe_load((bag / 'metadata.yaml').read_text())[
         'rosbag2_bagfile_information']['storage_identifier'] == 'sqlite3'
     with Reader(bag) as reader:
-        assert {c.topic: c.msgtype for c in reader.connections} == RUN_TOPICS
+        assert_recorded({c.topic: c.msgtype for c in reader.connections})
         commands = [c for c in reader.connections if c.topic == '/voltage_command']
         values = [deserialize_message(bytes(data), Float64).data
                   for _, _, data in reader.messages(connections=commands)]

@@ -1,6 +1,7 @@
 """SIL runs over real rclpy and DDS: lockstep reproduces the offline simulation exactly."""
 import numpy as np
 import pytest
+import yaml
 
 from pm_joint_ros.core.parameters import build_controller, build_plant, build_reference
 from pm_joint_ros.core.simulation import simulate
@@ -65,9 +66,15 @@ def test_sil_on_the_events_executor_equals_the_offline_simulation(domain_id):
     assert np.max(np.abs(live['u'] - reference['u'])) <= 1e-9
 
 
-def test_wall_clock_run_tracks_loosely(domain_id):
-    """The physical joint: valve-limited and at rest on 0 V, so late periods cannot run it away."""
-    result = run_sil(CONFIG / 'physical.yaml', 3.0, time_mode='wall', domain_id=domain_id)
+def test_wall_clock_run_tracks_loosely(domain_id, tmp_path):
+    """The physical joint (valve-limited, at rest on 0 V, so late periods cannot run it away),
+    at 500 Hz: what Python ROS 2 holds on this VM in wall-clock time (README, Benchmarks)."""
+    params = yaml.safe_load((CONFIG / 'physical.yaml').read_text())
+    params['/**']['ros__parameters']['control_rate'] = 500.0
+    params['plant']['ros__parameters']['publish_rate'] = 500.0
+    scenario_file = tmp_path / 'physical_500hz.yaml'
+    scenario_file.write_text(yaml.safe_dump(params))
+    result = run_sil(scenario_file, 3.0, time_mode='wall', domain_id=domain_id)
     trace = result.samples.trace()
     assert trace['t'].size > 100 and trace['t'][-1] >= 2.5
     late = trace['t'] >= 1.5          # after the start-up transient
