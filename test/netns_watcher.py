@@ -2,8 +2,9 @@
 
     python netns_watcher.py INSTANTS OUT.npz
 
-Listens with the entry script's monitor until INSTANTS control instants are complete, then
-writes their trace (RunSamples.trace) to OUT.npz.
+Listens with the entry script's monitor; prints "ready" once it sees the controller's
+publishers (start the plant after that, so no command goes by unheard), then waits until
+INSTANTS control instants are complete and writes their trace (RunSamples.trace) to OUT.npz.
 """
 import sys
 import time
@@ -24,6 +25,9 @@ def main(instants: int, out: str) -> int:
     executor.add_node(monitor)
     deadline = time.monotonic() + HANG_GUARD
     try:
+        while not monitor.controller_is_up() and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.1)
+        print('ready', flush=True)
         while monitor.samples.instants() < instants:
             if time.monotonic() > deadline:
                 print(f'netns_watcher: {monitor.samples.instants()} of {instants} instants '

@@ -75,18 +75,20 @@ def test_plant_and_controller_on_two_hosts_track_exactly_as_on_one(hosts, domain
     node = [sys.executable, '-m']
     params = ['--ros-args', '--params-file', str(CASE1)]
     sent_before = tx_bytes(a) + tx_bytes(b)
-    plant = on_host(a, b, domain_id, *node, 'pm_joint_ros.plant', *params,
-                    '-p', 'time_mode:=sim', '-p', 'start_subscribers:=2')
-    controller = on_host(b, a, domain_id, *node, 'pm_joint_ros.controller', *params,
-                         '-p', 'use_sim_time:=true')
     trace_file = tmp_path / 'trace.npz'
     watcher = on_host(b, a, domain_id, sys.executable, str(HERE / 'netns_watcher.py'),
                       str(INSTANTS), str(trace_file))
+    controller = on_host(b, a, domain_id, *node, 'pm_joint_ros.controller', *params,
+                         '-p', 'use_sim_time:=true')
+    plant = None
     try:
+        assert watcher.stdout.readline().strip() == 'ready'   # it hears the controller
+        plant = on_host(a, b, domain_id, *node, 'pm_joint_ros.plant', *params,
+                        '-p', 'time_mode:=sim', '-p', 'start_subscribers:=2')
         out, _ = watcher.communicate(timeout=WAIT)
         assert watcher.returncode == 0, out
     finally:
-        for child in (plant, controller, watcher):
+        for child in (child for child in (plant, controller, watcher) if child is not None):
             if child.poll() is None:
                 child.kill()
             child.communicate()
