@@ -10,6 +10,7 @@ import os
 import signal
 import subprocess
 import sys
+import itertools
 import time
 from collections import defaultdict
 
@@ -102,6 +103,12 @@ class Watcher(SilMonitor):
     def counter(self, node, key):
         return self.counters.get(node, {}).get(key, 0)
 
+    def states_after(self, t_ns, count):
+        """Whether ``count`` states stamped after ``t_ns`` are in: the newest ones, since a
+        plant's states come in stamp order (cheap, as this is checked after every callback)."""
+        newest = list(itertools.islice(reversed(self.samples.states), count))
+        return len(newest) == count and min(newest) > t_ns
+
     def tracking(self, last=1.0):
         """Whether the RMS of e1 over the last ``last`` s of control instants is under TRACKING.
 
@@ -126,21 +133,48 @@ class Watcher(SilMonitor):
 
 @pytest.fixture
 def watched(domain_id, tmp_path):
-    """The watcher, its executor, the children to kill at the end, and a recorder's bag."""
+    """The watcher, its executor, the children to kill at the end, and ``close_bag()``: Ctrl-C
+    to the recorder beside them, which must end cleanly, then its bag's messages."""
     bag = tmp_path / 'bag'
     recorder = start('record', domain_id, f'output:={bag}')
     children = [recorder]
+
+    def close_bag():
+        assert stop(recorder) == 0
+        return recorded(bag)
     with ros_context(domain_id) as context:
         watcher = Watcher(context=context)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(watcher)
         try:
-            yield watcher, executor, children, lambda: (stop(recorder), recorded(bag))
+            yield watcher, executor, children, close_bag
         finally:
             for child in children:
                 kill(child)
             executor.shutdown()
             watcher.destroy_node()
+
+
+def kill_and_see_it_timed_out(watcher, executor, child, node, counter):
+    """Kill ``child``; wait until ``node`` counts one more ``counter``. Returns the count
+    before and the wall time (ns) of the kill."""
+    timeouts = watcher.counter(node, counter)
+    killed = time.time_ns()
+    kill(child)
+    assert spin_until(executor, lambda: watcher.counter(node, counter) == timeouts + 1)
+    return timeouts, killed
+
+
+def judge_the_restarted_run(watcher, executor):
+    """Once the restarted node commands, it must track on its own instants; then a few seconds
+    more (1000 commands) for the recorder before its bag is closed."""
+    commands = len(watcher.samples.commands)
+    assert spin_until(executor, lambda: len(watcher.samples.commands) > commands + 100)
+    for kept in (watcher.samples.references, watcher.samples.commands, watcher.samples.outputs):
+        kept.clear()
+    assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
+    more = len(watcher.samples.commands) + 1000
+    assert spin_until(executor, lambda: len(watcher.samples.commands) > more)
 
 
 def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(watched, domain_id):
@@ -151,26 +185,14 @@ def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(watche
     plant = start('plant', domain_id, 'command_timeout:=0.3')
     children.append(plant)
     assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
-    timeouts = watcher.counter('plant', 'command_timeouts')
-    killed = time.time_ns()
-    kill(controller)
-    assert spin_until(executor,
-                      lambda: watcher.counter('plant', 'command_timeouts') == timeouts + 1)
-    assert spin_until(executor, lambda: between(np.fromiter(watcher.samples.states, int),
-                                                killed) > 100)    # published after the kill
+    timeouts, killed = kill_and_see_it_timed_out(watcher, executor, controller, 'plant',
+                                                 'command_timeouts')
+    assert spin_until(executor, lambda: watcher.states_after(killed, 101))   # the plant goes on
     assert plant.poll() is None
-    commands = len(watcher.samples.commands)
     restarted = time.time_ns()
     children.append(start('controller', domain_id))
-    assert spin_until(executor, lambda: len(watcher.samples.commands) > commands + 100)
-    watcher.samples.references.clear()    # judge the new controller on its own instants
-    watcher.samples.commands.clear()
-    watcher.samples.outputs.clear()
-    assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
-    more = len(watcher.samples.commands) + 1000      # a few seconds more for the recorder
-    assert spin_until(executor, lambda: len(watcher.samples.commands) > more)
-    status, bag = close_bag()
-    assert status == 0
+    judge_the_restarted_run(watcher, executor)
+    bag = close_bag()
     assert between(received(bag['/voltage_command']), 0, restarted) > 100   # the first one's
     # the plant went on (> 100 states, the watcher saw) and the recorder with it; it may lose
     # some of them around the kill (seen: 1 to 91 of them kept in about 1 run in 5)
@@ -186,24 +208,14 @@ def test_killed_plant_stops_the_controller_and_a_new_plant_tracks(watched, domai
     controller = start('controller', domain_id, 'state_timeout:=0.3')
     children += [plant, controller]
     assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
-    timeouts = watcher.counter('controller', 'state_timeouts')
-    killed = time.time_ns()
-    kill(plant)
-    assert spin_until(executor,
-                      lambda: watcher.counter('controller', 'state_timeouts') == timeouts + 1)
+    timeouts, killed = kill_and_see_it_timed_out(watcher, executor, plant, 'controller',
+                                                 'state_timeouts')
     assert spin_until(executor, lambda: watcher.samples.commands[-1] == 0.0)
     assert controller.poll() is None
     restarted = time.time_ns()
     children.append(start('plant', domain_id))
-    commands = len(watcher.samples.commands)
-    assert spin_until(executor, lambda: len(watcher.samples.commands) > commands + 100)
-    for kept in (watcher.samples.references, watcher.samples.commands, watcher.samples.outputs):
-        kept.clear()
-    assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
-    more = len(watcher.samples.commands) + 1000      # a few seconds more for the recorder
-    assert spin_until(executor, lambda: len(watcher.samples.commands) > more)
-    status, bag = close_bag()
-    assert status == 0
+    judge_the_restarted_run(watcher, executor)
+    bag = close_bag()
     assert between(stamps(bag['/joint_states']), 0, killed) > 100
     assert 0.0 in [msg.data for _, msg in bag['/voltage_command']]     # the one 0 V command
     assert between(stamps(bag['/joint_states']), restarted) > 100     # the new plant's
