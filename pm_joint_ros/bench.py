@@ -33,7 +33,6 @@ import numpy as np
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
@@ -48,7 +47,7 @@ from .core.parameters import (Scenario, build_controller, build_plant, build_ref
 from .core.simulation import simulate
 from .interface import LATEST_QOS, STREAM_QOS, VOLTAGE_COMMAND, keep_discovery_local
 from .plant import PlantNode
-from .sil import node_overrides, start_node, stop_children
+from .sil import EXECUTORS, node_overrides, start_node, stop_children
 from .study import scenario_path
 
 SCENARIO = 'case1_deadzone'
@@ -87,13 +86,14 @@ def machine() -> Dict[str, object]:
 
 
 def closed_loop_inputs(scenario: Scenario, seconds: float):
-    """States and references of a real closed-loop run, as inputs for step timings."""
+    """A real closed-loop run, as inputs for step timings: the controller as it ended, the
+    result (trace) and the reference at every control instant."""
     controller = build_controller(scenario.controller)
     reference = build_reference(scenario.controller)
     result = simulate(build_plant(scenario.plant), controller, reference, scenario.control_rate,
                       seconds)
     refs = [reference.sample(t) for t in result.trace['t']]
-    return result, refs
+    return controller, result, refs
 
 
 # controller --------------------------------------------------------------------------------
@@ -103,7 +103,7 @@ CONTROLLER_CASES = (('adaptive_nn, n = 11, m = 21 (paper)', 'adaptive_nn', 11, 2
 
 
 def bench_controller(scenario: Scenario, repeats: int, steps: int) -> List[Dict[str, object]]:
-    result, refs = closed_loop_inputs(scenario, steps / scenario.control_rate)
+    _, result, refs = closed_loop_inputs(scenario, steps / scenario.control_rate)
     y1, y2 = result.trace['y1'], result.trace['y2']
     dt = 1.0 / scenario.control_rate
     rows = []
@@ -147,9 +147,7 @@ def fixed_point_output(w_b: np.ndarray, v_b: np.ndarray, y_in: np.ndarray, u_dc:
 
 def compensator_inputs(scenario: Scenario, seconds: float):
     """NN2's weights after ``seconds`` of the paper's scenario and its inputs at every step."""
-    controller = build_controller(scenario.controller)
-    result = simulate(build_plant(scenario.plant), controller,
-                      build_reference(scenario.controller), scenario.control_rate, seconds)
+    controller, result, _ = closed_loop_inputs(scenario, seconds)
     gains, trace = controller.gains, result.trace
     norms = float(np.linalg.norm(controller.w_b) + np.linalg.norm(controller.v_b))
     inputs = np.column_stack([trace['u_dc'], trace['r'] / gains.alpha,
@@ -216,14 +214,14 @@ def plant_advance_us(scenario: Scenario, steps: int) -> float:
 
 
 # SIL ---------------------------------------------------------------------------------------
-def lockstep_in_process(scenario: Scenario, seconds: float, events: bool) -> float:
-    """Real-time factor of plant and controller in this process, lockstep, no monitor."""
+def lockstep_in_process(scenario: Scenario, seconds: float, executor_kind: str) -> float:
+    """Real-time factor of plant and controller in this process, lockstep, no monitor, on
+    ``EXECUTORS[executor_kind]`` of the entry script."""
     context = Context()
     rclpy.init(args=['--ros-args', '--params-file', str(scenario.path)], context=context,
                domain_id=_bench_domain())
     overrides = node_overrides('sim', 0.0, subscribers=1)
-    executor = EventsExecutor(context=context) if events else \
-        SingleThreadedExecutor(context=context)
+    executor = EXECUTORS[executor_kind](context=context)
     controller = ControllerNode(context=context, parameter_overrides=overrides['controller'])
     plant = PlantNode(context=context, parameter_overrides=overrides['plant'])
     try:
@@ -312,9 +310,9 @@ def bench_lockstep(scenario: Scenario, repeats: int, seconds: float,
     controller_us = controller_us if controller_us is not None else \
         bench_controller(scenario, 3, 2000)[0]['step_us']['median']
     cases = (('one process, SingleThreadedExecutor',
-              lambda: lockstep_in_process(scenario, seconds, events=False)),
+              lambda: lockstep_in_process(scenario, seconds, 'single')),
              ('one process, EventsExecutor (spin_once)',
-              lambda: lockstep_in_process(scenario, seconds, events=True)),
+              lambda: lockstep_in_process(scenario, seconds, 'events')),
              ('two processes', lambda: lockstep_two_processes(scenario, seconds)))
     for label, measure in cases:
         try:

@@ -82,7 +82,8 @@ CONTROLLER_PARAMETERS: Tuple[ParameterSpec, ...] = (
     CONTROL_RATE,
     ParameterSpec('law', Law.ADAPTIVE_NN.value, 'Control law: the paper\'s adaptive_nn, the '
                   'ablations pd and nn_no_compensator, or adaptive_inverse (nn_no_compensator '
-                  'followed by an adaptive dead-zone inverse)', choices=tuple(x.value for x in Law)),
+                  'followed by an adaptive dead-zone inverse)',
+                  choices=tuple(x.value for x in Law)),
     ParameterSpec('preset', 'default', 'Gain preset: paper (Sec. IV as printed), default '
                   '(alpha = 0.1, positive leakages) or inverse (the default with alpha = 0.12, '
                   'for adaptive_inverse)', choices=tuple(PRESETS)),
