@@ -38,17 +38,17 @@ from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
-from .controller import ControllerNode
 from .core.control_law import AdaptiveController
 from .core.model import advance
 from .core.network import sigmoid
-from .core.parameters import (Scenario, build_controller, build_plant, build_reference,
-                              load_scenario)
+from .core.parameters import build_controller, build_plant, build_reference
+from .core.scenarios import Scenario, load_scenario, scenario_path
 from .core.simulation import simulate
-from .interface import LATEST_QOS, STREAM_QOS, VOLTAGE_COMMAND, keep_discovery_local
-from .plant import PlantNode
-from .sil import EXECUTORS, node_overrides, start_node, stop_children
-from .study import scenario_path
+from .output.tables import spread_text
+from .ros.controller import ControllerNode
+from .ros.interface import LATEST_QOS, STREAM_QOS, VOLTAGE_COMMAND, keep_discovery_local
+from .ros.plant import PlantNode
+from .ros.processes import EXECUTORS, node_overrides, start_node, stop_children
 
 SCENARIO = 'case1_deadzone'
 WALL_SCENARIO = 'physical'      # at rest on 0 V: late periods cannot make it run away
@@ -357,28 +357,24 @@ def bench_wall(seconds: float) -> List[Dict[str, object]]:
 
 
 # output ------------------------------------------------------------------------------------
-def _figure(s: Dict[str, float], digits: int = 3) -> str:
-    return f"{s['median']:.{digits}g} ({s['min']:.{digits}g}-{s['max']:.{digits}g})"
-
-
 def format_report(report: Dict[str, object]) -> str:
     """The tables of every section that ran, in Markdown."""
     lines = ['machine: ' + ', '.join(f'{k} {v}' for k, v in report['machine'].items()), '']
     if 'controller' in report:
         lines += ['| controller step | µs, median (min-max) |', '|---|---|']
-        lines += [f"| {r['case']} | {_figure(r['step_us'])} |" for r in report['controller']]
+        lines += [f"| {r['case']} | {spread_text(r['step_us'])} |" for r in report['controller']]
         lines.append('')
     if 'compensator' in report:
         c = report['compensator']
         lines += ['| NN2 compensator, per step | µs, median (min-max) | iterations |',
                   '|---|---|---|',
-                  f"| static (the paper) | {_figure(c['static_us'])} | 1 |",
-                  f"| fixed point to {FIXED_POINT_TOLERANCE:g} V | {_figure(c['fixed_point_us'])}"
+                  f"| static (the paper) | {spread_text(c['static_us'])} | 1 |",
+                  f"| fixed point to {FIXED_POINT_TOLERANCE:g} V | {spread_text(c['fixed_point_us'])}"
                   f" | median {c['iterations_median']:g}, max {c['iterations_max']}, "
                   f"{c['not_converged']} of {c['steps']} not converged |", '']
     if 'offline' in report:
         lines += ['| offline simulation | simulated s per wall s |', '|---|---|']
-        lines += [f"| {r['control_rate']:g} Hz | {_figure(r['simulated_s_per_wall_s'])} |"
+        lines += [f"| {r['control_rate']:g} Hz | {spread_text(r['simulated_s_per_wall_s'])} |"
                   for r in report['offline']]
         lines.append('')
     if 'lockstep' in report:
@@ -388,7 +384,7 @@ def format_report(report: Dict[str, object]) -> str:
             if 'error' in r:
                 lines.append(f"| {r['case']} | {r['error']} | | | | |")
             else:
-                lines.append(f"| {r['case']} | {_figure(r['real_time_factor'])} | "
+                lines.append(f"| {r['case']} | {spread_text(r['real_time_factor'])} | "
                              f"{r['step_us']:.0f} | {r['controller_us']:.1f} | "
                              f"{r['plant_us']:.1f} | {r['rest_us']:.0f} |")
         lines.append('')

@@ -23,10 +23,9 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .bag import BagError, BagRun, read_run
-from .core.run_samples import RUN_TRACE_KEYS
-from .figures import overlay_figure, run_figure
-from .study import TRACES
+from .core.run_samples import RUN_TRACE_KEYS, STUDY_TRACES
+from .output.figures import overlay_figure, run_figure
+from .ros.bag import BagError, BagRun, read_run
 
 Runs = Dict[str, Tuple[Dict[str, object], Dict[str, np.ndarray]]]   # name -> (row, trace)
 
@@ -92,14 +91,14 @@ def bag_runs(paths: Sequence[Path]) -> Runs:
 
 def study_runs(path: Path) -> Dict[str, Runs]:
     """The runs of a study's output folder, per scenario, named by controller."""
-    if not (path / TRACES).is_file():
-        raise BagError(f'{path}: a study folder without {TRACES} (run study again)')
+    if not (path / STUDY_TRACES).is_file():
+        raise BagError(f'{path}: a study folder without {STUDY_TRACES} (run study again)')
     per_scenario: Dict[str, Runs] = {}
-    with np.load(path / TRACES) as data:
+    with np.load(path / STUDY_TRACES) as data:
         for row in json.loads((path / 'study.json').read_text()):
             run = f"{row['scenario']}/{row['controller']}"
             if f'{run}/t' not in data:
-                raise BagError(f'{path}: no trace of {run} in {TRACES}')
+                raise BagError(f'{path}: no trace of {run} in {STUDY_TRACES}')
             trace = {key: data[f'{run}/{key}'] for key in RUN_TRACE_KEYS}
             per_scenario.setdefault(str(row['scenario']), {})[str(row['controller'])] = \
                 (row, trace)

@@ -13,11 +13,8 @@ the run folder is written: ``metrics.json``, ``figures/run.png``, ``report.md`` 
 from __future__ import annotations
 
 import argparse
-import os
-import signal
 import subprocess
 import sys
-import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,38 +22,25 @@ from typing import Callable, Dict, List, Optional, Sequence
 
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.experimental import EventsExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from .bag import STORAGES
-from .controller import ControllerNode
-from .core.parameters import ParameterError, load_scenario
+from .core.parameters import ParameterError
 from .core.run_samples import RunSamples
-from .interface import REFERENCE, STREAM_QOS, VOLTAGE_COMMAND, keep_discovery_local
-from .plant import PlantNode
-from .record import RecorderNode
-from .report import folder_listing, write_run_folder
-from .run_topics import RunCollector
-from .study import format_table, scenario_path
+from .core.scenarios import load_scenario, scenario_path
+from .output.report import folder_listing, write_run_folder
+from .output.tables import format_table
+from .ros.bag import STORAGES
+from .ros.controller import ControllerNode
+from .ros.interface import keep_discovery_local
+from .ros.monitor import SilMonitor
+from .ros.plant import PlantNode
+from .ros.processes import (EXECUTORS, StopRequest, check_children, node_overrides, start_node,
+                            stop_children)
+from .ros.recorder import RecorderNode
 
 STARTUP_TIMEOUT = 30.0    # s of wall time for the nodes to find each other
-
-
-class SilMonitor(Node):
-    """Listens to every topic of the run and keeps it as RunSamples, with counts per topic
-    (``lockstep``: a run in simulated time, where an instant is complete with its output)."""
-
-    def __init__(self, lockstep: bool = False, **kwargs) -> None:
-        super().__init__('sil_monitor', **kwargs)
-        self.collector = RunCollector(lockstep)
-        self.samples = self.collector.samples
-        for topic, (msg_type, callback) in self.collector.handlers().items():
-            self.create_subscription(msg_type, topic, callback, STREAM_QOS)
-
-    def controller_is_up(self) -> bool:
-        return self.count_publishers(REFERENCE) > 0 and self.count_publishers(VOLTAGE_COMMAND) > 0
 
 
 @dataclass
@@ -71,18 +55,6 @@ class SilResult:
     @property
     def real_time_factor(self) -> float:
         return self.simulated_time / self.wall_time if self.wall_time > 0 else float('nan')
-
-
-def node_overrides(time_mode: str, real_time_factor: float, subscribers: int):
-    """Parameters the entry script sets on top of the scenario file, per node."""
-    sim = time_mode == 'sim'
-    return {'plant': [Parameter('time_mode', value=time_mode),
-                      Parameter('real_time_factor', value=float(real_time_factor)),
-                      Parameter('start_subscribers', value=subscribers)],
-            'controller': [Parameter('use_sim_time', value=sim)]}
-
-
-EXECUTORS = {'single': SingleThreadedExecutor, 'events': EventsExecutor}
 
 
 def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
@@ -137,7 +109,7 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
         last_report = 0.0
         while monitor.samples.instants() < expected and not stop.requested:
             executor.spin_once(timeout_sec=0.1)
-            _check_children(children)
+            check_children(children)
             simulated = monitor.samples.instants() / scenario.control_rate
             if progress is not None and simulated - last_report >= 1.0:
                 last_report = simulated
@@ -188,33 +160,6 @@ def _drain(executor, nodes: Sequence[Node], monitor: SilMonitor,
         executor.spin_once(timeout_sec=0.05)
 
 
-class StopRequest:
-    """SIGINT and SIGTERM ask the run to stop between two spins, not inside a callback (where an
-    exception could cut a bag write in half); a second signal interrupts at once."""
-
-    SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
-    def __init__(self) -> None:
-        self.requested = False
-        self.previous: Dict[int, object] = {}
-
-    def install(self) -> None:
-        """Take over the signals, if this is the main thread (only it may)."""
-        if threading.current_thread() is threading.main_thread():
-            self.previous = {signum: signal.signal(signum, self._on_signal)
-                             for signum in self.SIGNALS}
-
-    def uninstall(self) -> None:
-        for signum, handler in self.previous.items():
-            signal.signal(signum, handler)
-        self.previous = {}
-
-    def _on_signal(self, signum: int, frame) -> None:
-        if self.requested:
-            raise KeyboardInterrupt
-        self.requested = True
-
-
 def _spin_until(executor, node: Node, condition, what: str, stop: StopRequest) -> None:
     executor.add_node(node)
     deadline = time.monotonic() + STARTUP_TIMEOUT
@@ -225,38 +170,6 @@ def _spin_until(executor, node: Node, condition, what: str, stop: StopRequest) -
             raise RuntimeError(f'{what} did not come up within {STARTUP_TIMEOUT:g} s')
         executor.spin_once(timeout_sec=0.05)
     executor.remove_node(node)
-
-
-def start_node(name: str, scenario_file: Path, overrides, domain_id: Optional[int]):
-    """Start a node as its own process (``python -m pm_joint_ros.NAME``), in its own group."""
-    args = [sys.executable, '-m', f'pm_joint_ros.{name}', '--ros-args', '--params-file',
-            str(scenario_file)]
-    for p in overrides:
-        value = str(p.value).lower() if isinstance(p.value, bool) else p.value
-        args += ['-p', f'{p.name}:={value}']
-    env = dict(os.environ)
-    if domain_id is not None:
-        env['ROS_DOMAIN_ID'] = str(domain_id)
-    return subprocess.Popen(args, env=env, start_new_session=True)
-
-
-def _check_children(children: Sequence[subprocess.Popen]) -> None:
-    for child in children:
-        if child.poll() is not None:
-            raise RuntimeError(f'{child.args[2]} exited with status {child.returncode}')
-
-
-def stop_children(children: Sequence[subprocess.Popen]) -> None:
-    """SIGINT to each child's process group (SPEC §8), then SIGKILL if it lingers."""
-    for child in children:
-        if child.poll() is None:
-            os.killpg(child.pid, signal.SIGINT)
-    for child in children:
-        try:
-            child.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            os.killpg(child.pid, signal.SIGKILL)
-            child.wait()
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -25,10 +25,11 @@ import numpy as np
 
 from .core.control_law import PRESETS, AdaptiveController, Law, OracleInverse
 from .core.metrics import COMPENSATION_KEYS, METRIC_KEYS, compensation_metrics
-from .core.parameters import (ParameterError, Scenario, build_controller, build_plant,
-                              build_reference, load_scenario)
-from .core.run_samples import RUN_TRACE_KEYS
+from .core.parameters import ParameterError, build_controller, build_plant, build_reference
+from .core.run_samples import RUN_TRACE_KEYS, STUDY_TRACES
+from .core.scenarios import Scenario, load_scenario, scenario_path
 from .core.simulation import SimulationResult, simulate
+from .output.tables import format_table, markdown_table
 
 # name -> (preset, law); oracle_inverse wraps its law with the true dead-zone's inverse
 CONTROLLER_LAWS: Dict[str, Tuple[str, Law]] = {
@@ -51,35 +52,6 @@ RANDOM_RANGES = {'deadzone_lower': (-5.0, -1.0), 'deadzone_upper': (1.0, 6.0),
 RANDOM_PLANTS = ('case1_deadzone', 'case2_deadzone')
 RANDOM_CONTROLLERS = ('adaptive_inverse', 'default', 'nn_no_compensator', 'oracle_inverse', 'pd')
 RANDOM_BARS = {'rms_e1_ss': 2e-4, 'tv_u_ss': 10.0}   # every random dead-zone within these
-TRACES = 'traces.npz'    # key 'SCENARIO/CONTROLLER/QUANTITY', float32: enough for the figures
-
-
-def config_dir() -> Path:
-    """The scenario files: the source tree's config/, else the installed share/pm_joint_ros/config.
-
-    Installed, the share folder is found through the ament index (colcon), or else under the
-    interpreter's prefix (pip).
-    """
-    source = Path(__file__).resolve().parent.parent / 'config'
-    if source.is_dir():
-        return source
-    try:
-        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
-        try:
-            return Path(get_package_share_directory('pm_joint_ros')) / 'config'
-        except PackageNotFoundError:
-            pass
-    except ImportError:
-        pass
-    return Path(sys.prefix) / 'share' / 'pm_joint_ros' / 'config'
-
-
-def scenario_path(name_or_path: str) -> Path:
-    """A scenario given as a file path or as the stem of a file in config/."""
-    path = Path(name_or_path)
-    if path.suffix in ('.yaml', '.yml') or path.exists():
-        return path
-    return config_dir() / f'{name_or_path}.yaml'
 
 
 def controller_for(scenario: Scenario, name: str):
@@ -177,42 +149,9 @@ SUMMARY_COLUMNS = ('within_bars', 'worst_rms_e1_ss', 'median_rms_e1_ss', 'worst_
 
 def format_summary(summary: Sequence[Dict[str, object]]) -> str:
     """The summary as a Markdown table; within_bars is 'n/runs'."""
-    return _markdown(('plant', 'controller') + SUMMARY_COLUMNS, 2, [
+    return markdown_table(('plant', 'controller') + SUMMARY_COLUMNS, 2, [
         [e['plant'], e['controller'], f"{e['within_bars']}/{e['runs']}"]
         + [e[c] for c in SUMMARY_COLUMNS[1:]] for e in summary])
-
-
-def _text(value: object) -> str:
-    if value is None:
-        return '-'
-    if isinstance(value, bool):
-        return 'yes' if value else 'no'
-    if isinstance(value, float):
-        return f'{value:.3g}'
-    return str(value)
-
-
-def _markdown(names: Sequence[str], left: int, rows: Sequence[Sequence[object]]) -> str:
-    """A fixed-width Markdown table: the first ``left`` columns flush left, the others right."""
-    texts = [[_text(v) for v in r] for r in rows]
-    widths = [max([12, len(name)] + [len(t[i]) for t in texts]) for i, name in enumerate(names)]
-
-    def line(cells: Sequence[str]) -> str:
-        return '| ' + ' | '.join(c.ljust(w) if i < left else c.rjust(w)
-                                 for i, (c, w) in enumerate(zip(cells, widths))) + ' |'
-    return '\n'.join([line(names), '|' + '|'.join('-' * (w + 2) for w in widths) + '|']
-                     + [line(t) for t in texts])
-
-
-TABLE_COLUMNS = ('rms_e1_ss', 'max_e1_ss', 't_settle_001', 'max_u', 'tv_u_ss',
-                 'corr_udl_eta', 'max_u_after_1s', 'zeta', 'diverged_at')
-
-
-def format_table(rows: Sequence[Dict[str, object]]) -> str:
-    """The rows as a fixed-width text table (also valid Markdown)."""
-    return _markdown(('scenario', 'controller') + TABLE_COLUMNS, 2,
-                     [[r['scenario'], r['controller']] + [r.get(c) for c in TABLE_COLUMNS]
-                      for r in rows])
 
 
 def write_outputs(rows: List[Dict[str, object]], traces: Dict[str, Dict[str, np.ndarray]],
@@ -220,7 +159,7 @@ def write_outputs(rows: List[Dict[str, object]], traces: Dict[str, Dict[str, np.
     """study.json, study.csv and, if any, the traces ('SCENARIO/CONTROLLER' -> trace)."""
     out.mkdir(parents=True, exist_ok=True)
     if traces:
-        np.savez_compressed(out / TRACES, **{f'{run}/{key}': trace[key].astype(np.float32)
+        np.savez_compressed(out / STUDY_TRACES, **{f'{run}/{key}': trace[key].astype(np.float32)
                                              for run, trace in traces.items()
                                              for key in RUN_TRACE_KEYS})
     (out / 'study.json').write_text(json.dumps(rows, indent=2) + '\n')
@@ -285,14 +224,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
               + ', '.join(f'{k} <= {v:g}' for k, v in RANDOM_BARS.items()) + '\n')
         print(format_summary(summary))
     print(f'\nwrote {args.out / "study.json"}, {args.out / "study.csv"}'
-          + (f', {args.out / TRACES} and figures in {args.out}/' if figures else
-             f', {args.out / TRACES}' if every_trace else '')
+          + (f', {args.out / STUDY_TRACES} and figures in {args.out}/' if figures else
+             f', {args.out / STUDY_TRACES}' if every_trace else '')
           + (f', {args.out / "summary.json"}' if args.random_deadzones else ''))
     return 0
 
 
 def _figures(scenario: str, traces: Dict[str, Dict], out: Path) -> None:
-    from .figures import overlay_figure, run_figure
+    from .output.figures import overlay_figure, run_figure
     for name, trace in traces.items():
         if trace['t'].size:
             run_figure(trace, f'{scenario}: {name}', out / f'{scenario}_{name}.png')

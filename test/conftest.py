@@ -11,7 +11,7 @@ import pytest
 import rclpy
 from rclpy.context import Context
 
-from pm_joint_ros.core.parameters import Scenario, load_scenario
+from pm_joint_ros.core.scenarios import Scenario, load_scenario
 from pm_joint_ros.study import run
 
 CONFIG = Path(__file__).resolve().parent.parent / 'config'

@@ -13,7 +13,7 @@ import numpy as np
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
-from pm_joint_ros.sil import SilMonitor
+from pm_joint_ros.ros.monitor import SilMonitor
 
 HANG_GUARD = 300.0   # s of wall time
 

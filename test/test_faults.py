@@ -12,12 +12,12 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from pm_joint_ros.controller import ControllerNode
+from pm_joint_ros.ros.controller import ControllerNode
 from pm_joint_ros.core.control_law import AdaptiveController
 from pm_joint_ros.core.reference import ReferenceSample
 from pm_joint_ros.core.safeguard import SafeguardedController
-from pm_joint_ros.interface import counters_of, joint_state
-from pm_joint_ros.plant import PlantNode
+from pm_joint_ros.ros.interface import counters_of, joint_state
+from pm_joint_ros.ros.plant import PlantNode
 
 from conftest import CONFIG, ros_context, spin_until
 

@@ -9,10 +9,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
 
-from pm_joint_ros.controller import ControllerNode
+from pm_joint_ros.ros.controller import ControllerNode
 from pm_joint_ros.core.parameters import CONTROLLER_PARAMETERS, PLANT_PARAMETERS
-from pm_joint_ros.interface import CONTROLLER_STATE_LABELS
-from pm_joint_ros.plant import PlantNode
+from pm_joint_ros.ros.interface import CONTROLLER_STATE_LABELS
+from pm_joint_ros.ros.plant import PlantNode
 
 from conftest import CONFIG, ros_context, scenario, spin_until
 

@@ -3,8 +3,8 @@ import pytest
 
 from pm_joint_ros.core.control_law import PRESETS
 from pm_joint_ros.core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS,
-                                          ParameterError, build_controller, build_plant,
-                                          load_scenario)
+                                          ParameterError, build_controller, build_plant)
+from pm_joint_ros.core.scenarios import load_scenario
 
 from conftest import CONFIG
 

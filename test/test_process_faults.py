@@ -24,8 +24,8 @@ from rosbags.rosbag2 import Reader
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from pm_joint_ros.interface import counters_of
-from pm_joint_ros.sil import SilMonitor
+from pm_joint_ros.ros.interface import counters_of
+from pm_joint_ros.ros.monitor import SilMonitor
 
 from conftest import CONFIG, ros_context, spin_until
 

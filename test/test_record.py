@@ -29,10 +29,10 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
 from pm_joint_ros import plot, sil, study
-from pm_joint_ros.bag import BagWriter, read_run
+from pm_joint_ros.ros.bag import BagWriter, read_run
 from pm_joint_ros.core.metrics import METRIC_KEYS
 from pm_joint_ros.core.run_samples import RunSamples
-from pm_joint_ros.interface import STREAM_QOS
+from pm_joint_ros.ros.interface import STREAM_QOS
 from pm_joint_ros.sil import run_sil
 
 from conftest import CONFIG, new_domain_id, ros_context, scenario, spin_until

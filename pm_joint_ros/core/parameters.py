@@ -1,17 +1,13 @@
 """Every parameter of the plant and the controller, and the one place that turns values into them.
 
-A scenario file is a ROS 2 parameter file (``node: ros__parameters: ...``, with ``/**`` for values
-shared by both nodes). The offline study reads it with :func:`load_scenario`; the nodes declare the
-same :class:`ParameterSpec` entries as ROS parameters and build their core objects from them with
-the same ``build_*`` functions.
+The study reads scenario files through ``scenarios.py``; the nodes declare the same
+:class:`ParameterSpec` entries as ROS parameters and build their core objects from them with the
+same ``build_*`` functions.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
-
-import yaml
 
 from .control_law import PRESETS, AdaptiveController, Gains, Law, NetworkStructure
 from .deadzone import Actuator, DeadZone
@@ -284,63 +280,3 @@ def build_plant(values: Mapping[str, Value]) -> PlantSetup:
     return PlantSetup(plant, build_actuator(values),
                       (float(values['initial_position']), float(values['initial_velocity'])),
                       float(values['integration_step']))
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A scenario file, checked: the plant's and the controller's parameter values."""
-
-    name: str
-    path: Path
-    plant: Dict[str, Value]
-    controller: Dict[str, Value]
-
-    @property
-    def control_rate(self) -> float:
-        return float(self.controller['control_rate'])
-
-
-def read_parameter_file(path: Union[str, Path]) -> Dict[str, Dict[str, Any]]:
-    """``{node: {name: value}}`` of a ROS 2 parameter file, ``/**`` merged under each node."""
-    path = Path(path)
-    try:
-        document = yaml.safe_load(path.read_text())
-    except OSError as err:
-        raise ParameterError(f'{path}: cannot read the scenario file: {err.strerror}') from None
-    except yaml.YAMLError as err:
-        mark = getattr(err, 'problem_mark', None)
-        where = f' at line {mark.line + 1}' if mark is not None else ''
-        raise ParameterError(f'{path}: malformed YAML{where}: '
-                             f'{getattr(err, "problem", None) or err}') from None
-    if not isinstance(document, dict):
-        raise ParameterError(f'{path}: expected a ROS 2 parameter file '
-                             '(node: ros__parameters: ...), got no mapping')
-    sections: Dict[str, Dict[str, Any]] = {}
-    for node, body in document.items():
-        if not isinstance(body, dict) or not isinstance(body.get('ros__parameters'), dict):
-            raise ParameterError(f"{path}: section '{node}' has no 'ros__parameters' mapping")
-        sections[str(node).strip('/')] = body['ros__parameters']
-    shared = sections.pop('**', {})
-    everyone = {s.name for specs in SPECS.values() for s in specs}
-    unknown = sorted(set(shared) - everyone)
-    if unknown:
-        raise ParameterError(f"{path}: '/**': unknown parameter '{unknown[0]}'")
-    result = {}
-    for node in set(sections) | set(SPECS):
-        own = {s.name for s in SPECS.get(node, ())}
-        result[node] = {**{k: v for k, v in shared.items() if k in own}, **sections.get(node, {})}
-    return result
-
-
-def load_scenario(path: Union[str, Path]) -> Scenario:
-    """Read and check a scenario file; every error names the file and the parameter."""
-    path = Path(path)
-    sections = read_parameter_file(path)
-    checked = {}
-    for node, specs in SPECS.items():
-        try:
-            checked[node] = resolve(specs, sections[node])
-            (build_plant if node == 'plant' else build_controller)(checked[node])
-        except (ParameterError, ValueError) as err:
-            raise ParameterError(f'{path}: {node}: {err}') from None
-    return Scenario(path.stem, path, checked['plant'], checked['controller'])

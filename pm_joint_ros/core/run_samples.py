@@ -19,6 +19,8 @@ import numpy as np
 from .metrics import compute_metrics
 
 RUN_TRACE_KEYS = ('t', 'y1', 'y2', 'theta_d', 'dtheta_d', 'e1', 'u', 'v')
+# The study's traces of every run: key 'SCENARIO/CONTROLLER/QUANTITY', float32 (enough for figures)
+STUDY_TRACES = 'traces.npz'
 
 
 @dataclass

@@ -7,10 +7,10 @@ from typing import List, Mapping, Optional
 
 import numpy as np
 
-from .core.metrics import METRIC_KEYS
-from .core.parameters import Scenario
+from ..core.metrics import METRIC_KEYS
+from ..core.scenarios import Scenario
 from .figures import run_figure
-from .study import format_table
+from .tables import format_table
 
 FIGURE = Path('figures') / 'run.png'
 

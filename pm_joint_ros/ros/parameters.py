@@ -14,7 +14,7 @@ from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValu
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from .core.parameters import ParameterError, ParameterSpec, Value, defaults, resolve
+from ..core.parameters import ParameterError, ParameterSpec, Value, defaults, resolve
 
 ROS_OWN_PARAMETERS = frozenset({'use_sim_time', 'start_type_description_service'})
 

@@ -9,7 +9,8 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
-from .core.parameters import ParameterError, read_parameter_file
+from ..core.parameters import ParameterError
+from ..core.scenarios import read_parameter_file
 from .interface import keep_discovery_local
 
 

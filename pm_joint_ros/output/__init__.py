@@ -1,0 +1,1 @@
+"""ROS-free presentation of results: tables, figures, the run report."""

@@ -1,0 +1,1 @@
+"""Everything that imports rclpy: the nodes, the interface, ROS parameters, bags, processes."""

@@ -1,0 +1,182 @@
+"""Controller node: the adaptive NN law of Sec. III (or an ablation) at a fixed rate.
+
+    controller --ros-args --params-file config/case1_deadzone.yaml [-p use_sim_time:=true]
+
+Runs on a timer of the node's clock at ``control_rate`` (so it follows ``/clock`` under
+``use_sim_time``), from the latest ``joint_states``; publishes ``voltage_command``, ``reference``,
+the labelled ``controller_state`` and, once a second, ``diagnostics`` with its counters. Gains
+change with ``ros2 param set``; ``~/reset`` (std_srvs/Trigger) puts the adaptive weights back to
+their initial values.
+
+The control law is evaluated at the state's own stamp (relative to the first state served), so
+the reference and the error refer to the instant the state was sampled. Under simulated time a
+state is served once the clock has reached its stamp, whether the timer tick or the state comes
+first; that is the controller's half of the lockstep (the plant waits for each command).
+"""
+from __future__ import annotations
+
+import math
+import sys
+from typing import Dict, Optional, Tuple
+
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.time import Time
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, Float64MultiArray
+from std_srvs.srv import Trigger
+
+from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_controller,
+                              build_gains, build_reference)
+from ..core.safeguard import SafeguardedController
+from ..core.simulation import period_ns
+from .node_main import run_node
+from .interface import (CONTROLLER_STATE, CONTROLLER_STATE_LABELS, DIAGNOSTICS,
+                        DIAGNOSTICS_PERIOD, JOINT_STATES, LATEST_QOS, REFERENCE, STREAM_QOS,
+                        VOLTAGE_COMMAND,
+                        diagnostics, joint_state, labelled_array, read_joint)
+from .parameters import declare, on_change
+
+WARN_EVERY = 2.0   # s between repeated warnings of one kind
+
+State = Tuple[int, float, float]   # stamp (ns), position, velocity
+
+
+class ControllerNode(Node):
+    """Samples the joint at control_rate and publishes the control law's command."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('controller', **kwargs)
+        self.values = declare(self, CONTROLLER_PARAMETERS,
+                              shared=[s.name for s in PLANT_PARAMETERS])
+        self.controller = SafeguardedController(build_controller(self.values))
+        self.reference = build_reference(self.values)
+        self.period_ns = period_ns(float(self.values['control_rate']))
+        self.dt = self.period_ns / 1e9
+        self.sim_time = bool(self.get_parameter('use_sim_time').value)
+        self.latest: Optional[State] = None
+        self.latest_received: Optional[Time] = None   # node-clock time of the latest valid state
+        self.served_ns = -1            # stamp of the last state the law was run on
+        self.start_ns: Optional[int] = None
+        self.stale = False
+        self.counters: Dict[str, int] = {'ignored_states': 0, 'state_timeouts': 0,
+                                         'numeric_resets': 0, 'resets': 0}
+
+        self.command_pub = self.create_publisher(Float64, VOLTAGE_COMMAND, STREAM_QOS)
+        self.reference_pub = self.create_publisher(JointState, REFERENCE, STREAM_QOS)
+        self.state_pub = self.create_publisher(Float64MultiArray, CONTROLLER_STATE, STREAM_QOS)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
+        self.create_subscription(JointState, JOINT_STATES, self.on_joint_states, LATEST_QOS)
+        self.create_service(Trigger, '~/reset', self.on_reset)
+        self.create_timer(self.dt, self.on_tick)
+        self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        on_change(self, CONTROLLER_PARAMETERS, self.values, check=build_gains,
+                  apply=self._apply_gains)
+        self.get_logger().info(
+            f"{self.values['law']} law, preset {self.values['preset']}, "
+            f"{self.values['control_rate']:g} Hz, {'simulated' if self.sim_time else 'wall'} time")
+
+    @property
+    def law(self):
+        """The control law with its adaptive state."""
+        return self.controller.law
+
+    def _apply_gains(self, values) -> None:
+        self.law.gains = build_gains(values)
+        self.get_logger().info('gains updated')
+
+    def on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        self.law.reset()
+        self.counters['resets'] += 1
+        response.success = True
+        response.message = 'adaptive weights and zeta set back to their initial values'
+        self.get_logger().info(response.message)
+        self.publish_diagnostics()
+        return response
+
+    def on_joint_states(self, msg: JointState) -> None:
+        joint, why = read_joint(msg)
+        if joint is None:
+            self.counters['ignored_states'] += 1
+            self.get_logger().warning(f'ignored joint_states: {why} '
+                                      f"({self.counters['ignored_states']} so far)",
+                                      throttle_duration_sec=WARN_EVERY)
+            return
+        self.latest = (Time.from_msg(msg.header.stamp).nanoseconds, joint[0], joint[1])
+        self.latest_received = self.get_clock().now()
+        if self.stale:
+            self.stale = False
+            self.get_logger().info('valid joint_states are back: commanding again')
+        if self.sim_time:
+            self._serve_if_due()
+
+    def on_tick(self) -> None:
+        if self._state_timed_out():
+            return
+        if self.sim_time:
+            self._serve_if_due()
+        elif self.latest is not None and self.latest[0] > self.served_ns:
+            self.serve(self.latest)      # each state once: a repeat would adapt twice on it
+
+    def _state_timed_out(self) -> bool:
+        """No valid state for state_timeout: publish 0 V once, warn once, and wait."""
+        timeout = float(self.values['state_timeout'])
+        if self.stale or self.latest_received is None or timeout <= 0.0:
+            return self.stale
+        age = (self.get_clock().now() - self.latest_received).nanoseconds / 1e9
+        if age <= timeout:
+            return False
+        self.stale = True
+        self.counters['state_timeouts'] += 1
+        self.command_pub.publish(Float64(data=0.0))
+        self.get_logger().warning(f'no valid joint_states for {age:.2f} s: stopped commanding '
+                                  '(published 0 V)')
+        self.publish_diagnostics()
+        return True
+
+    def _serve_if_due(self) -> None:
+        """Serve the latest state once, when the simulated clock has reached its stamp."""
+        if self.latest is None:
+            return
+        stamp = self.latest[0]
+        if stamp > self.served_ns and stamp <= self.get_clock().now().nanoseconds:
+            self.serve(self.latest)
+
+    def serve(self, state: State) -> None:
+        """Run the law on one sampled state and publish its outputs."""
+        stamp_ns, y1, y2 = state
+        if self.start_ns is None:
+            self.start_ns = 0 if self.sim_time else stamp_ns
+        self.served_ns = stamp_ns
+        t = (stamp_ns - self.start_ns) / 1e9
+        ref = self.reference.sample(t)
+        resets = self.controller.numeric_resets
+        out = self.controller.step(y1, y2, ref, self.dt)
+        if self.controller.numeric_resets != resets:
+            self.counters['numeric_resets'] = self.controller.numeric_resets
+            self.get_logger().error('the adaptive state became non-finite: weights reset, pd law '
+                                    'used for this step', throttle_duration_sec=WARN_EVERY)
+        self.command_pub.publish(Float64(data=out.u))
+        stamp = Time(nanoseconds=stamp_ns).to_msg()
+        self.reference_pub.publish(joint_state(stamp, ref.position, ref.velocity,
+                                               ref.acceleration))
+        norms = self.law.norms()
+        self.state_pub.publish(labelled_array(CONTROLLER_STATE_LABELS, (
+            out.e1, out.e2, out.r, out.u_dc, out.u_dl, out.u_dr, out.g_hat,
+            *(math.nan if norms[k] is None else norms[k]
+              for k in ('zeta', 'norm_Va', 'norm_Vb', 'norm_Wb')))))
+
+    def publish_diagnostics(self) -> None:
+        problem = 'no valid joint_states: not commanding' if self.stale else ''
+        self.diagnostics_pub.publish(diagnostics(self.get_name(), self.get_clock().now().to_msg(),
+                                                 self.counters, problem))
+
+
+def main(args=None) -> int:
+    return run_node('controller', ControllerNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,22 @@
+"""The monitor of a run: a node that listens to every topic of the run and keeps it as samples."""
+from __future__ import annotations
+
+from rclpy.node import Node
+
+from .interface import REFERENCE, STREAM_QOS, VOLTAGE_COMMAND
+from .run_topics import RunCollector
+
+
+class SilMonitor(Node):
+    """Listens to every topic of the run and keeps it as RunSamples, with counts per topic
+    (``lockstep``: a run in simulated time, where an instant is complete with its output)."""
+
+    def __init__(self, lockstep: bool = False, **kwargs) -> None:
+        super().__init__('sil_monitor', **kwargs)
+        self.collector = RunCollector(lockstep)
+        self.samples = self.collector.samples
+        for topic, (msg_type, callback) in self.collector.handlers().items():
+            self.create_subscription(msg_type, topic, callback, STREAM_QOS)
+
+    def controller_is_up(self) -> bool:
+        return self.count_publishers(REFERENCE) > 0 and self.count_publishers(VOLTAGE_COMMAND) > 0

@@ -1,0 +1,191 @@
+"""Plant-simulator node: the PM joint behind its valve limit and unknown dead-zone.
+
+    plant --ros-args --params-file config/case1_deadzone.yaml [-p time_mode:=sim]
+
+Subscribes ``voltage_command`` (std_msgs/Float64, the actuator input u in V), holds it, applies
+the input limit and the dead-zone, and publishes ``joint_states`` and ``actuator_output``.
+In ``sim`` time mode it owns ``/clock`` and advances one control period per command received
+(lockstep); in ``wall`` mode it integrates on a wall timer.
+"""
+from __future__ import annotations
+
+import math
+import sys
+from typing import Optional
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.time import Time
+from diagnostic_msgs.msg import DiagnosticArray
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+from ..core.model import advance
+from ..core.model import PhysicalPlant
+from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_actuator,
+                              build_plant)
+from ..core.simulation import period_ns
+from .interface import (ACTUATOR_OUTPUT, CLOCK, DIAGNOSTICS, DIAGNOSTICS_PERIOD, JOINT_STATES,
+                        LATEST_QOS, STREAM_QOS, VOLTAGE_COMMAND, diagnostics, joint_state)
+from .node_main import run_node
+from .parameters import declare, on_change
+
+RESEND_AFTER = 0.2     # s of wall time: re-publish the state if no command came (lockstep)
+WARN_EVERY = 2.0       # s between repeated warnings of one kind
+
+
+class PlantNode(Node):
+    """Integrates the core plant; see the module docstring for the interface."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('plant', **kwargs)
+        self.values = declare(self, PLANT_PARAMETERS,
+                              shared=[s.name for s in CONTROLLER_PARAMETERS])
+        self.setup = build_plant(self.values)
+        self.sim_mode = self.values['time_mode'] == 'sim'
+        self.period_ns = period_ns(float(self.values['control_rate']))
+        self.state = self.setup.initial_state
+        self.t_ns = 0                       # simulated time since start
+        self.output = self.setup.actuator.output(0.0)
+        self.counters = {'refused_commands': 0, 'clipped_commands': 0, 'command_timeouts': 0,
+                         'pressure_clamped_commands': 0}
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.last_command_wall = self.steady.now()
+        self.timed_out = False
+        self.awaiting_command = False       # lockstep: a state is out, its command not yet in
+
+        self.state_pub = self.create_publisher(JointState, JOINT_STATES, STREAM_QOS)
+        self.output_pub = self.create_publisher(Float64, ACTUATOR_OUTPUT, STREAM_QOS)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
+        self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics, clock=self.steady)
+        self.create_subscription(Float64, VOLTAGE_COMMAND, self.on_command, LATEST_QOS)
+        on_change(self, PLANT_PARAMETERS, self.values, check=build_actuator,
+                  apply=self._apply_parameters)
+        if self.sim_mode:
+            self.clock_pub = self.create_publisher(ClockMsg, CLOCK, 10)
+            self.waiting_since = self.steady.now()
+            self.pending: Optional[int] = None   # wall ns at which the next state is due
+            self.wall_start = self.steady.now()
+            self.started = False
+            self.create_timer(1e-3, self.on_sim_timer, clock=self.steady)
+        else:
+            self.last_step_wall = self.steady.now()
+            self.create_timer(1.0 / float(self.values['publish_rate']), self.on_wall_timer,
+                              clock=self.steady)
+        self.get_logger().info(
+            f"{self.values['model']} plant, dead-zone [{self.setup.actuator.deadzone.lower:g}, "
+            f"{self.setup.actuator.deadzone.upper:g}] V, {self.values['time_mode']} time")
+
+    def _apply_parameters(self, values) -> None:
+        self.setup = build_plant(values)
+
+    # commands ---------------------------------------------------------------------------
+    def on_command(self, msg: Float64) -> None:
+        u = msg.data
+        if not math.isfinite(u):
+            self.counters['refused_commands'] += 1
+            self.get_logger().warning(
+                f'refused non-finite voltage_command {u} '
+                f"({self.counters['refused_commands']} so far): applying 0 V",
+                throttle_duration_sec=WARN_EVERY)
+            u = 0.0
+        elif self.setup.actuator.saturate(u) != u:
+            self.counters['clipped_commands'] += 1
+            self.get_logger().warning(
+                f'voltage_command {u:.4g} V beyond the input limit '
+                f"{self.setup.actuator.limit:g} V is clipped "
+                f"({self.counters['clipped_commands']} so far)", throttle_duration_sec=WARN_EVERY)
+        if self.sim_mode and not self.awaiting_command:
+            return          # lockstep: one command per published state; this one is extra
+        self.output = self.setup.actuator.output(u)
+        if isinstance(self.setup.plant, PhysicalPlant) and \
+                self.setup.plant.pressure_clamped(self.output):
+            self.counters['pressure_clamped_commands'] += 1
+        self.output_pub.publish(Float64(data=self.output))
+        self.last_command_wall = self.steady.now()
+        if self.timed_out:
+            self.timed_out = False
+            self.get_logger().info('voltage_command is back')
+        if self.sim_mode:
+            self.step_lockstep()
+
+    # simulated time: lockstep ----------------------------------------------------------------
+    def step_lockstep(self) -> None:
+        """Advance one control period with the command just received, then publish t_{k+1}."""
+        self.awaiting_command = False
+        self.state = advance(self.setup.plant, self.state, self.output, self.t_ns / 1e9,
+                             self.period_ns / 1e9, self.setup.integration_step)
+        self.t_ns += self.period_ns
+        rtf = float(self.values['real_time_factor'])
+        if rtf > 0.0:
+            self.pending = self.wall_start.nanoseconds + int(self.t_ns / rtf)
+            self.on_sim_timer()
+        else:
+            self.publish_state()
+
+    def ready_to_start(self) -> bool:
+        """Lockstep starts once the controller (and any listener asked for) is connected."""
+        wanted = int(self.values['start_subscribers'])
+        return (self.state_pub.get_subscription_count() >= wanted
+                and self.output_pub.get_subscription_count() >= wanted - 1
+                and self.count_publishers(VOLTAGE_COMMAND) > 0)
+
+    def on_sim_timer(self) -> None:
+        now = self.steady.now()
+        if not self.started:
+            if self.ready_to_start():
+                self.started = True
+                self.wall_start = now
+                self.publish_state()
+        elif self.pending is not None:
+            if now.nanoseconds >= self.pending:
+                self.pending = None
+                self.publish_state()
+        elif self.awaiting_command and \
+                (now - self.waiting_since).nanoseconds > RESEND_AFTER * 1e9:
+            self.publish_state()      # a command may be lost to discovery: ask again
+
+    def publish_state(self) -> None:
+        stamp = Time(nanoseconds=self.t_ns).to_msg()
+        self.waiting_since = self.steady.now()
+        self.awaiting_command = True
+        self.state_pub.publish(joint_state(stamp, self.state[0], self.state[1],
+                                           self.setup.plant.drive(self.state[0], self.output)))
+        self.clock_pub.publish(ClockMsg(clock=stamp))
+
+    # wall-clock time --------------------------------------------------------------------
+    def on_wall_timer(self) -> None:
+        now = self.steady.now()
+        elapsed = (now - self.last_step_wall).nanoseconds / 1e9
+        self.last_step_wall = now
+        timeout = float(self.values['command_timeout'])
+        idle = (now - self.last_command_wall).nanoseconds / 1e9
+        if timeout > 0.0 and idle > timeout and not self.timed_out:
+            self.timed_out = True
+            self.counters['command_timeouts'] += 1
+            self.output = self.setup.actuator.output(0.0)
+            self.get_logger().warning(f'no voltage_command for {idle:.2f} s: applying 0 V')
+            self.publish_diagnostics()
+        if elapsed > 0.0:
+            self.state = advance(self.setup.plant, self.state, self.output, self.t_ns / 1e9,
+                                 elapsed, self.setup.integration_step)
+            self.t_ns += int(elapsed * 1e9)
+        self.state_pub.publish(joint_state(self.get_clock().now().to_msg(), self.state[0],
+                                           self.state[1],
+                                           self.setup.plant.drive(self.state[0], self.output)))
+
+
+    def publish_diagnostics(self) -> None:
+        problem = 'no voltage_command: applying 0 V' if self.timed_out else ''
+        stamp = Time(nanoseconds=self.t_ns).to_msg() if self.sim_mode else \
+            self.get_clock().now().to_msg()
+        self.diagnostics_pub.publish(diagnostics(self.get_name(), stamp, self.counters, problem))
+
+
+def main(args=None) -> int:
+    return run_node('plant', PlantNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,92 @@
+"""Running nodes for a whole run: the executors, the nodes as processes, and stopping on a signal.
+
+What the entry script and the benchmarks share: how a node is started as its own process (as a
+launch file would) and stopped again, which executors may spin the nodes, the parameters a run
+sets on top of a scenario file, and how SIGINT/SIGTERM stop a run between two spins.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+from pathlib import Path
+from typing import Dict, List, Optional, Sequence
+
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
+from rclpy.parameter import Parameter
+
+EXECUTORS = {'single': SingleThreadedExecutor, 'events': EventsExecutor}
+
+
+def node_overrides(time_mode: str, real_time_factor: float, subscribers: int):
+    """Parameters the entry script sets on top of the scenario file, per node."""
+    sim = time_mode == 'sim'
+    return {'plant': [Parameter('time_mode', value=time_mode),
+                      Parameter('real_time_factor', value=float(real_time_factor)),
+                      Parameter('start_subscribers', value=subscribers)],
+            'controller': [Parameter('use_sim_time', value=sim)]}
+
+
+EXECUTORS = {'single': SingleThreadedExecutor, 'events': EventsExecutor}
+
+
+class StopRequest:
+    """SIGINT and SIGTERM ask the run to stop between two spins, not inside a callback (where an
+    exception could cut a bag write in half); a second signal interrupts at once."""
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self) -> None:
+        self.requested = False
+        self.previous: Dict[int, object] = {}
+
+    def install(self) -> None:
+        """Take over the signals, if this is the main thread (only it may)."""
+        if threading.current_thread() is threading.main_thread():
+            self.previous = {signum: signal.signal(signum, self._on_signal)
+                             for signum in self.SIGNALS}
+
+    def uninstall(self) -> None:
+        for signum, handler in self.previous.items():
+            signal.signal(signum, handler)
+        self.previous = {}
+
+    def _on_signal(self, signum: int, frame) -> None:
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+
+def start_node(name: str, scenario_file: Path, overrides, domain_id: Optional[int]):
+    """Start a node as its own process (``python -m pm_joint_ros.NAME``), in its own group."""
+    args = [sys.executable, '-m', f'pm_joint_ros.{name}', '--ros-args', '--params-file',
+            str(scenario_file)]
+    for p in overrides:
+        value = str(p.value).lower() if isinstance(p.value, bool) else p.value
+        args += ['-p', f'{p.name}:={value}']
+    env = dict(os.environ)
+    if domain_id is not None:
+        env['ROS_DOMAIN_ID'] = str(domain_id)
+    return subprocess.Popen(args, env=env, start_new_session=True)
+
+
+def check_children(children: Sequence[subprocess.Popen]) -> None:
+    for child in children:
+        if child.poll() is not None:
+            raise RuntimeError(f'{child.args[2]} exited with status {child.returncode}')
+
+
+def stop_children(children: Sequence[subprocess.Popen]) -> None:
+    """SIGINT to each child's process group (SPEC §8), then SIGKILL if it lingers."""
+    for child in children:
+        if child.poll() is None:
+            os.killpg(child.pid, signal.SIGINT)
+    for child in children:
+        try:
+            child.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            os.killpg(child.pid, signal.SIGKILL)
+            child.wait()

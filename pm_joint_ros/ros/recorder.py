@@ -1,0 +1,143 @@
+"""Recorder node: the run's topics to a rosbag2 bag, as ``ros2 bag record`` would write it.
+
+    record --ros-args --params-file config/case1_deadzone.yaml [-p output:=my_bag]
+        [-p storage:=sqlite3] [-p "topics:=[joint_states, voltage_command]"]
+
+Subscribes raw (the CDR bytes as they came over the wire, not re-serialized) and stamps each
+message with its receive time on the node's clock (simulated time under ``use_sim_time``).
+By default it records the topics of SPEC §7 and ``diagnostics`` (the nodes' counters of refused
+input, timeouts and resets), all subscribed at once; any other name once it appears in the
+graph. The bag is flushed every ``flush_period`` s of wall time, so a killed recorder loses at
+most that much, and closed (summary and metadata.yaml) on Ctrl-C, SIGTERM or when the node is
+destroyed.
+"""
+from __future__ import annotations
+
+import importlib
+import sys
+import time
+from pathlib import Path
+from typing import Dict, List, Type
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from .bag import STORAGES, BagError, BagWriter
+from ..core.parameters import ParameterError
+from .node_main import run_node
+from .interface import DIAGNOSTICS, STREAM_QOS
+from .run_topics import RUN_TOPIC_TYPES, type_name
+
+DISCOVERY_PERIOD = 0.5    # s between looks at the graph for topics of unknown type
+# What is recorded by default: the run's topics and the nodes' diagnostics, types known.
+RECORDED_TYPES: Dict[str, Type] = {**RUN_TOPIC_TYPES, DIAGNOSTICS: DiagnosticArray}
+
+
+def default_output() -> str:
+    """The folder name ``ros2 bag record`` chooses: rosbag2_YYYY_MM_DD-HH_MM_SS."""
+    return time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
+
+
+def _message_class(name: str) -> Type:
+    """The Python class of a type name such as ``std_msgs/msg/Float64``."""
+    package, kind, message = name.split('/')
+    return getattr(importlib.import_module(f'{package}.{kind}'), message)
+
+
+class RecorderNode(Node):
+    """Records the chosen topics into one bag; see the module docstring."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('recorder', **kwargs)
+        topics = self._declare('topics', list(RECORDED_TYPES),
+                               'topics to record (relative names follow the namespace)')
+        storage = self._declare('storage', 'mcap', 'rosbag2 storage: mcap or sqlite3',
+                                additional_constraints=f"one of {', '.join(STORAGES)}")
+        output = self._declare('output', '', 'bag folder to create (must not exist); '
+                               'empty: rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory')
+        period = self._declare('flush_period', 0.2, 's of wall time between flushes to disk: '
+                               'the most a killed recorder can lose',
+                               floating_point_range=[FloatingPointRange(
+                                   from_value=0.01, to_value=60.0, step=0.0)])
+        if not topics:
+            raise ParameterError("parameter 'topics' is empty: nothing to record")
+        try:
+            self.bag = BagWriter(Path(output or default_output()), storage)
+        except BagError as err:
+            name = 'output' if storage in STORAGES else 'storage'
+            raise ParameterError(f"parameter '{name}': {err}") from None
+        self.types: Dict[str, str] = {}          # absolute topic name -> type name
+        self.pending: List[str] = []             # names whose type the graph has not shown yet
+        for topic in topics:
+            if topic in RECORDED_TYPES:
+                self._subscribe(self.resolve_topic_name(topic), RECORDED_TYPES[topic],
+                                STREAM_QOS)
+            else:
+                self.pending.append(self.resolve_topic_name(topic))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(period, self.bag.flush, clock=steady)
+        if self.pending:
+            self.discovery = self.create_timer(DISCOVERY_PERIOD, self.discover, clock=steady)
+        self.get_logger().info(f'recording {len(topics)} topics to {self.bag.path} ({storage})')
+
+    def _declare(self, name: str, default, description: str, **constraints):
+        """Declare one read-only parameter; a refused value is a ParameterError."""
+        descriptor = ParameterDescriptor(description=description, read_only=True, **constraints)
+        try:
+            return self.declare_parameter(name, default, descriptor).value
+        except (InvalidParameterTypeException, InvalidParameterValueException) as err:
+            raise ParameterError(f"parameter '{name}': {' '.join(str(err).split())}") from None
+
+    def _subscribe(self, topic: str, msg_type: Type, qos: QoSProfile) -> None:
+        self.types[topic] = type_name(msg_type)
+        self.create_subscription(msg_type, topic, lambda data: self.on_message(topic, data),
+                                 qos, raw=True)
+
+    def discover(self) -> None:
+        """Subscribe each pending topic once a publisher shows its type, with adapted QoS."""
+        graph = dict(self.get_topic_names_and_types())
+        for topic in [t for t in self.pending if t in graph]:
+            self.pending.remove(topic)
+            offered = [i.qos_profile for i in self.get_publishers_info_by_topic(topic)]
+            qos = QoSProfile(depth=STREAM_QOS.depth)
+            if any(p.reliability != ReliabilityPolicy.RELIABLE for p in offered):
+                qos.reliability = ReliabilityPolicy.BEST_EFFORT
+            if offered and all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered):
+                qos.durability = DurabilityPolicy.TRANSIENT_LOCAL
+            self._subscribe(topic, _message_class(graph[topic][0]), qos)
+            self.get_logger().info(f'recording {topic} ({graph[topic][0]})')
+        if not self.pending:
+            self.discovery.cancel()
+
+    def on_message(self, topic: str, data: bytes) -> None:
+        """Write one raw message at its receive time; a topic's first message registers it."""
+        stamp = self.get_clock().now().nanoseconds
+        if topic not in self.bag.connections:
+            offered = [i.qos_profile for i in self.get_publishers_info_by_topic(topic)]
+            self.bag.add_topic(topic, self.types[topic], offered)
+        self.bag.write(topic, stamp, data)
+
+    def destroy_node(self) -> None:
+        """Close the bag, then the node."""
+        self.bag.close()
+        counts = self.bag.counts()
+        # After a signal the context is gone: log to the console only, through a logger that
+        # rcl does not route to the node's /rosout publisher.
+        logger = (self.get_logger() if self.context.ok()
+                  else rclpy.logging.get_logger(f'{self.get_logger().name}.bag'))
+        logger.info(f'wrote {self.bag.path}: {sum(counts.values())} messages on '
+                    f'{len(counts)} topics')
+        super().destroy_node()
+
+
+def main(args=None) -> int:
+    return run_node('record', RecorderNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
