@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import sys
 from pathlib import Path
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple
@@ -24,7 +23,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .core.run_samples import RUN_TRACE_KEYS, STUDY_TRACES
-from .output.figures import overlay_figure, run_figure
+from .output.figures import file_stem, overlay_figure, run_figure
 from .ros.bag import BagError, BagRun, read_run
 
 Runs = Dict[str, Tuple[Dict[str, object], Dict[str, np.ndarray]]]   # name -> (row, trace)
@@ -67,12 +66,6 @@ def run_row(run: BagRun) -> Dict[str, object]:
 
 def label(row: Mapping[str, object]) -> str:
     return ': '.join(str(row[k]) for k in ('scenario', 'controller') if row[k] is not None)
-
-
-def file_stem(text: str) -> str:
-    """``text`` as a file name: each run of other characters than letters, digits, ``-._`` is
-    one ``_``."""
-    return re.sub(r'[^A-Za-z0-9._-]+', '_', text).strip('_') or 'run'
 
 
 def bag_runs(paths: Sequence[Path]) -> Runs:

@@ -220,7 +220,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 2
     print(file=sys.stderr)
     row = {'scenario': scenario.name, 'controller': str(scenario.controller['law']),
-           'control_rate': scenario.control_rate, 'duration': result.simulated_time,
+           'gains': 'file', 'control_rate': scenario.control_rate, 'duration': result.simulated_time,
            **result.metrics}
     summary = (f"{'interrupted: ' if result.interrupted else ''}{result.simulated_time:g} s "
                f'simulated in {result.wall_time:.1f} s ({result.real_time_factor:.2f}x real time)')

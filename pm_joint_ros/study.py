@@ -1,10 +1,14 @@
-"""Offline study (no ROS): every scenario with every controller, one metrics table.
+"""Offline study (no ROS): every scenario with its own controller and the presets, one table.
 
     study [--duration SECONDS] [--out DIR] [--scenario FILE ...] [--controller NAME ...]
           [--rate HZ] [--no-figures] [--random-deadzones N [--seed S]]
 
-Writes ``study.json`` (one row per scenario x controller, keys of SPEC §5 and the compensation
-metrics), ``study.csv``, ``traces.npz`` (each run's trace, for ``plot``) and PNG figures in the
+A row named by a law alone (``adaptive_nn``) runs the scenario file's own controller, its law,
+preset and gains, exactly as ``sil`` runs the file; a row ``LAW:PRESET`` runs that law with that
+preset's gains over the file's other controller settings (column ``gains``: file or preset).
+
+Writes ``study.json`` (one row per scenario x controller, the metrics of docs/design.md §5 and
+the compensation metrics), ``study.csv``, ``traces.npz`` (each run's trace, for ``plot``) and PNG figures in the
 manner of the paper's Figs. 2-9. With ``--random-deadzones N`` it runs instead N seeded random
 dead-zones on the plants of Case 1 and Case 2, without figures or traces, and adds
 ``summary.json``: per plant and controller, the worst and median of each compensator bar (README).
@@ -31,47 +35,55 @@ from .core.scenarios import Scenario, load_scenario, scenario_path
 from .core.simulation import SimulationResult, simulate
 from .output.tables import format_table, markdown_table
 
-# name -> (preset, law); oracle_inverse wraps its law with the true dead-zone's inverse
-CONTROLLER_LAWS: Dict[str, Tuple[str, Law]] = {
-    'default': ('default', Law.ADAPTIVE_NN),
-    'paper': ('paper', Law.ADAPTIVE_NN),
-    'pd': ('default', Law.PD),
-    'nn_no_compensator': ('default', Law.NN_NO_COMPENSATOR),
-    'oracle_inverse': ('default', Law.NN_NO_COMPENSATOR),
-    'adaptive_inverse': ('inverse', Law.ADAPTIVE_INVERSE),
+FILE = 'file'      # the study's name for the scenario file's own controller
+ORACLE = 'oracle_inverse'
+# LAW:PRESET -> (law, preset); oracle_inverse wraps its law with the true dead-zone's inverse
+PRESET_CONTROLLERS: Dict[str, Tuple[Law, str]] = {
+    'adaptive_nn:default': (Law.ADAPTIVE_NN, 'default'),
+    'adaptive_nn:paper': (Law.ADAPTIVE_NN, 'paper'),
+    'pd:default': (Law.PD, 'default'),
+    'nn_no_compensator:default': (Law.NN_NO_COMPENSATOR, 'default'),
+    f'{ORACLE}:default': (Law.NN_NO_COMPENSATOR, 'default'),
+    'adaptive_inverse:inverse': (Law.ADAPTIVE_INVERSE, 'inverse'),
 }
-CONTROLLERS = tuple(CONTROLLER_LAWS)
+CONTROLLERS = (FILE,) + tuple(PRESET_CONTROLLERS)
 SCENARIOS = ('case1_no_deadzone', 'case1_deadzone', 'case2_deadzone', 'physical')
 DEADZONE_KEYS = ('deadzone_lower', 'deadzone_upper', 'slope_lower', 'slope_upper')
-ROW_KEYS = ('scenario', 'controller', 'control_rate', 'duration') + DEADZONE_KEYS + METRIC_KEYS \
-    + COMPENSATION_KEYS
+ROW_KEYS = ('scenario', 'controller', 'gains', 'control_rate', 'duration') + DEADZONE_KEYS \
+    + METRIC_KEYS + COMPENSATION_KEYS
 
 # The random dead-zones, the plants they go on, and what the study compares on them
 RANDOM_RANGES = {'deadzone_lower': (-5.0, -1.0), 'deadzone_upper': (1.0, 6.0),
                  'slope_lower': (0.5, 1.5), 'slope_upper': (0.5, 1.5)}
 RANDOM_PLANTS = ('case1_deadzone', 'case2_deadzone')
-RANDOM_CONTROLLERS = ('adaptive_inverse', 'default', 'nn_no_compensator', 'oracle_inverse', 'pd')
+RANDOM_CONTROLLERS = ('adaptive_inverse:inverse', 'adaptive_nn:default',
+                      'nn_no_compensator:default', f'{ORACLE}:default', 'pd:default')
 RANDOM_BARS = {'rms_e1_ss': 2e-4, 'tv_u_ss': 10.0}   # every random dead-zone within these
 
 
 def controller_for(scenario: Scenario, name: str):
-    """The named controller of the study, built from the scenario's controller parameters.
+    """The study's controller ``name`` (CONTROLLERS), built from the scenario's controller values.
 
-    ``default`` and ``paper`` run the adaptive law with that preset's gains; ``pd`` and
-    ``nn_no_compensator`` are the ablations with the ``default`` gains; ``oracle_inverse`` is
-    ``nn_no_compensator`` followed by the exact inverse of the scenario's true dead-zone;
-    ``adaptive_inverse`` is that law with the ``inverse`` preset (CONTROLLER_LAWS).
+    ``file`` is the scenario's own controller. ``LAW:PRESET`` is LAW with PRESET's gains over the
+    scenario's other controller values; ``oracle_inverse:default`` is ``nn_no_compensator``
+    followed by the exact inverse of the scenario's true dead-zone.
     """
-    if name not in CONTROLLERS:
+    if name == FILE:
+        return build_controller(scenario.controller)
+    if name not in PRESET_CONTROLLERS:
         raise ParameterError(f"controller {name!r} must be one of {', '.join(CONTROLLERS)}")
-    preset, law = CONTROLLER_LAWS[name]
-    gains = {field: getattr(PRESETS[preset], field)
-             for field in PRESETS[preset].__dataclass_fields__}
+    law, preset = PRESET_CONTROLLERS[name]
+    gains = dataclasses.asdict(PRESETS[preset])
     controller: AdaptiveController = build_controller(
         {**scenario.controller, **gains, 'law': law.value, 'preset': preset})
-    if name == 'oracle_inverse':
+    if name.startswith(ORACLE):
         return OracleInverse(controller, build_plant(scenario.plant).actuator.deadzone)
     return controller
+
+
+def row_name(scenario: Scenario, name: str) -> str:
+    """The row's controller: the file's law for its own controller (as ``sil`` names it)."""
+    return str(scenario.controller['law']) if name == FILE else name
 
 
 def run(scenario: Scenario, controller: str, duration: float,
@@ -88,7 +100,8 @@ def run(scenario: Scenario, controller: str, duration: float,
 def row(scenario: Scenario, controller: str, rate: float, duration: float,
         result: SimulationResult) -> Dict[str, object]:
     trace = result.trace
-    return {'scenario': scenario.name, 'controller': controller, 'control_rate': rate,
+    return {'scenario': scenario.name, 'controller': row_name(scenario, controller),
+            'gains': 'file' if controller == FILE else 'preset', 'control_rate': rate,
             'duration': duration, **{key: scenario.plant[key] for key in DEADZONE_KEYS},
             **result.metrics,
             **compensation_metrics(trace['t'], trace['u'], trace['v'], trace['u_dl'])}
@@ -207,10 +220,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             result = run(scenario, name, args.duration, args.rate)
             rate = args.rate or scenario.control_rate
             rows.append(row(scenario, name, rate, args.duration, result))
-            traces[name] = result.trace
+            label = row_name(scenario, name)
+            traces[label] = result.trace
             if not args.random_deadzones:
-                every_trace[f'{scenario.name}/{name}'] = result.trace
-            print(f'  {scenario.name:18s} {name:18s} {time.perf_counter() - started:6.2f} s'
+                every_trace[f'{scenario.name}/{label}'] = result.trace
+            print(f'  {scenario.name:18s} {name:26s} {time.perf_counter() - started:6.2f} s'
                   + ('  DIVERGED at t = %.3f s' % result.metrics['diverged_at']
                      if result.metrics['diverged'] else ''), file=sys.stderr)
         if figures:
@@ -231,10 +245,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
 
 def _figures(scenario: str, traces: Dict[str, Dict], out: Path) -> None:
-    from .output.figures import overlay_figure, run_figure
+    from .output.figures import file_stem, overlay_figure, run_figure
     for name, trace in traces.items():
         if trace['t'].size:
-            run_figure(trace, f'{scenario}: {name}', out / f'{scenario}_{name}.png')
+            run_figure(trace, f'{scenario}: {name}', out / f'{scenario}_{file_stem(name)}.png')
     overlay_figure(traces, 'e1', r'$e_1$ (rad)', f'{scenario}: tracking error per controller',
                    out / f'{scenario}_e1_overlay.png')
 

@@ -28,10 +28,10 @@ def scenario(name: str) -> Scenario:
 
 
 def run_cache(scenarios: dict, duration: float) -> Callable:
-    """``get(name, controller='default', rate=None)``: an offline run of ``duration`` s, once."""
+    """``get(name, controller='adaptive_nn:default', rate=None)``: an offline run of ``duration`` s, once."""
     cache = {}
 
-    def get(name: str, controller: str = 'default', rate: Optional[float] = None):
+    def get(name: str, controller: str = 'adaptive_nn:default', rate: Optional[float] = None):
         key = (name, controller, rate)
         if key not in cache:
             cache[key] = run(scenarios[name], controller, duration, rate)

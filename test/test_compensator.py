@@ -106,7 +106,7 @@ def runs(scenarios):
 
 @pytest.mark.parametrize('name', ['case1_deadzone', 'case2_deadzone'])
 def test_adaptive_inverse_meets_the_bars_on_the_papers_dead_zone(runs, name):
-    row = runs(name, 'adaptive_inverse')
+    row = runs(name, 'adaptive_inverse:inverse')
     assert not row['diverged']
     assert row['rms_e1_ss'] <= 1e-4
     assert row['tv_u_ss'] <= 5.0
@@ -116,25 +116,25 @@ def test_adaptive_inverse_meets_the_bars_on_the_papers_dead_zone(runs, name):
 
 @pytest.mark.parametrize('name', ['case1_deadzone', 'case2_deadzone'])
 def test_with_dead_zone_adaptive_inverse_tracks_as_well_as_the_oracle_and_as_without(runs, name):
-    with_zone = runs(name, 'adaptive_inverse')['rms_e1_ss']
-    assert with_zone <= runs(name, 'oracle_inverse')['rms_e1_ss']
-    assert with_zone <= runs(f'{name}_without', 'adaptive_inverse')['rms_e1_ss']
+    with_zone = runs(name, 'adaptive_inverse:inverse')['rms_e1_ss']
+    assert with_zone <= runs(name, 'oracle_inverse:default')['rms_e1_ss']
+    assert with_zone <= runs(f'{name}_without', 'adaptive_inverse:inverse')['rms_e1_ss']
 
 
 def test_without_dead_zone_adaptive_inverse_is_no_worse_than_nn_no_compensator(runs):
-    inverse = runs('case1_no_deadzone', 'adaptive_inverse')
-    assert inverse['rms_e1_ss'] <= runs('case1_no_deadzone', 'nn_no_compensator')['rms_e1_ss']
+    inverse = runs('case1_no_deadzone', 'adaptive_inverse:inverse')
+    assert inverse['rms_e1_ss'] <= runs('case1_no_deadzone', 'nn_no_compensator:default')['rms_e1_ss']
     assert inverse['tv_u_ss'] <= 5.0
 
 
 @pytest.mark.parametrize('name', [s.name for s in FIRST_RANDOM])
 def test_the_first_three_random_dead_zones_of_seed_1_are_within_2e_4_rad_and_10_per_s(
         runs, name):
-    row = runs(name, 'adaptive_inverse')
+    row = runs(name, 'adaptive_inverse:inverse')
     assert row['rms_e1_ss'] <= 2e-4 and row['tv_u_ss'] <= 10.0
 
 
-def test_random_dead_zones_are_seeded_and_in_the_ranges_of_issue_7():
+def test_random_dead_zones_are_seeded_and_within_the_study_ranges():
     again = study.random_deadzone_scenarios(20, 1)
     assert len(RANDOM) == 40 and [s.plant for s in RANDOM] == [s.plant for s in again]
     for s in RANDOM:

@@ -168,11 +168,11 @@ def test_the_controller_node_never_publishes_a_non_finite_command(domain_id):
         probe.executor.add_node(plant)
         try:
             assert probe.spin_until(lambda: len(probe.commands) >= 100)
-            probe.node.law.w_b[0, 0] = math.inf           # a numeric blow-up, injected
+            probe.node.adaptive.w_b[0, 0] = math.inf           # a numeric blow-up, injected
             assert probe.spin_until(lambda: len(probe.commands) >= 200)
             assert all(math.isfinite(c.data) for c in probe.commands)
             assert probe.node.counters['numeric_resets'] == 1
-            assert probe.node.law.weights_finite()
+            assert probe.node.adaptive.weights_finite()
         finally:
             probe.close()
             plant.destroy_node()

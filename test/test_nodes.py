@@ -91,7 +91,7 @@ def test_set_parameters_refuses_bad_values_with_a_reason(domain_id):
             assert not wrong_type.successful
             fixed, = node.set_parameters([Parameter('hidden_compensator', value=50)])
             assert not fixed.successful and 'read-only' in fixed.reason
-            assert node.law.gains.alpha == 0.1 and node.law.w_b.shape == (5, 21)
+            assert node.adaptive.gains.alpha == 0.1 and node.adaptive.w_b.shape == (5, 21)
         finally:
             node.destroy_node()
 
@@ -157,13 +157,13 @@ def test_reset_service_puts_the_weights_back(domain_id):
         plant, controller, executor = lockstep_pair(context)
         client = controller.create_client(Trigger, '/controller/reset')
         try:
-            assert spin_until(executor, lambda: controller.law.zeta > 0.1)
+            assert spin_until(executor, lambda: controller.adaptive.zeta > 0.1)
             executor.remove_node(plant)          # no new state: the weights change only by reset
             assert client.wait_for_service(timeout_sec=10)
             future = client.call_async(Trigger.Request())
             assert spin_until(executor, future.done)
             assert future.result().success
-            assert controller.counters["resets"] == 1 and (controller.law.v_b == -0.1).all()
+            assert controller.counters["resets"] == 1 and (controller.adaptive.v_b == -0.1).all()
         finally:
             executor.shutdown()
             plant.destroy_node()

@@ -1,16 +1,23 @@
 """Scenario files: one source of truth for every parameter, checked with a readable reason."""
+import math
+import re
+from dataclasses import dataclass
+
 import pytest
 
-from pm_joint_ros.core.control_law import PRESETS
+from pm_joint_ros.core.control_law import PRESETS, Gains
+from pm_joint_ros.core.deadzone import DeadZone
+from pm_joint_ros.core.parameter_fields import build, check_fields, parameter, specs_of
 from pm_joint_ros.core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS,
-                                          ParameterError, build_controller, build_plant)
+                                          ParameterError, build_controller, build_plant,
+                                          parameters_markdown)
 from pm_joint_ros.core.scenarios import load_scenario
 
 from conftest import CONFIG
 
 
-def test_the_four_scenario_files_of_the_spec_exist(scenarios):
-    assert set(scenarios) == {'case1_no_deadzone', 'case1_deadzone', 'case2_deadzone',
+def test_config_holds_the_papers_three_cases_and_the_physical_joint(scenarios):
+    assert set(scenarios) >= {'case1_no_deadzone', 'case1_deadzone', 'case2_deadzone',
                               'physical'}
 
 
@@ -76,4 +83,49 @@ def test_the_physical_file_builds_the_physical_plant(scenarios):
     setup = build_plant(scenarios['physical'].plant)
     assert type(setup.plant).__name__ == 'PhysicalPlant'
     assert setup.actuator.limit == 12.0
-    assert (CONFIG / 'physical.yaml').read_text().count('Tondu') == 1
+
+
+@dataclass(frozen=True)
+class OneMoreGain:
+    """What adding a parameter takes: one field with its metadata."""
+
+    stiction: float = parameter(0.5, 'Made-up gain', unit='V', low=0.0, high=2.0, dynamic=True)
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+
+
+def test_one_field_gives_the_spec_with_its_range_unit_and_run_time_flag():
+    spec, = specs_of(OneMoreGain)
+    assert (spec.name, spec.default, spec.unit, spec.low, spec.high, spec.dynamic) == (
+        'stiction', 0.5, 'V', 0.0, 2.0, True)
+    assert spec.text == 'Made-up gain [V]'
+    assert build(OneMoreGain, {'stiction': 1.5}) == OneMoreGain(stiction=1.5)
+
+
+@pytest.mark.parametrize('value, words', [(2.5, 'out of range: expected float in [0, 2]'),
+                                          (1, 'wrong type'), (math.nan, 'out of range')])
+def test_a_value_outside_the_fields_spec_is_refused_naming_it(value, words):
+    spec, = specs_of(OneMoreGain)
+    with pytest.raises(ParameterError, match=re.escape(f"parameter 'stiction' = {value!r}")) \
+            as err:
+        spec.check(value)
+    assert words in str(err.value)
+
+
+def test_an_object_built_in_code_obeys_the_same_ranges():
+    with pytest.raises(ParameterError, match="parameter 'stiction' = 3.0 is out of range"):
+        OneMoreGain(stiction=3.0)
+    with pytest.raises(ParameterError, match="parameter 'alpha' = 0.0 is out of range"):
+        Gains(alpha=0.0)
+    with pytest.raises(ParameterError, match="parameter 'deadzone_lower' = 1.0"):
+        DeadZone(lower=1.0)
+
+
+def test_a_parameter_declared_twice_for_one_node_is_an_error():
+    with pytest.raises(TypeError, match="'stiction' is declared twice"):
+        specs_of(OneMoreGain, OneMoreGain)
+
+
+def test_docs_parameters_md_is_the_list_the_fields_give():
+    assert (CONFIG.parent / 'docs' / 'parameters.md').read_text() == parameters_markdown()

@@ -266,15 +266,15 @@ def test_plot_of_two_bags_overlays_one_line_per_run(mcap_run, sqlite_run, tmp_pa
 def test_plot_of_a_study_draws_its_traces_and_overlays_the_controllers(tmp_path, drawn):
     study_out, out = tmp_path / 'study', tmp_path / 'plots'
     assert study.main(['--duration', str(DURATION), '--scenario', 'case1_deadzone',
-                       '--controller', 'pd', '--controller', 'default', '--no-figures',
+                       '--controller', 'pd:default', '--controller', 'adaptive_nn:default', '--no-figures',
                        '--out', str(study_out)]) == 0
     assert plot.main([str(study_out), '--out', str(out), '--format', 'svg']) == 0
     assert {p.name for p in out.iterdir()} == {
-        'case1_deadzone_pd.svg', 'case1_deadzone_default.svg', 'metrics.json',
+        'case1_deadzone_pd_default.svg', 'case1_deadzone_adaptive_nn_default.svg', 'metrics.json',
         *(f'case1_deadzone_overlay_{key}.svg' for key in ('y1', 'e1', 'y2', 'u', 'v'))}
-    assert (out / 'case1_deadzone_pd.svg').read_bytes().startswith(b'<?xml')
-    offline = study.run(scenario('case1_deadzone'), 'pd', DURATION).trace
-    x, e1 = drawn['tracking error per controller, case1_deadzone']['pd']
+    assert (out / 'case1_deadzone_pd_default.svg').read_bytes().startswith(b'<?xml')
+    offline = study.run(scenario('case1_deadzone'), 'pd:default', DURATION).trace
+    x, e1 = drawn['tracking error per controller, case1_deadzone']['pd:default']
     assert list(x) == list(offline['t'].astype('float32'))
     assert list(e1) == list(offline['e1'].astype('float32'))
     assert json.loads((out / 'metrics.json').read_text()) == \

@@ -1,10 +1,13 @@
 """SIL runs over real rclpy and DDS: lockstep reproduces the offline simulation exactly."""
+import json
+
 import numpy as np
 import pytest
 import yaml
 
 from pm_joint_ros.core.parameters import build_controller, build_plant, build_reference
 from pm_joint_ros.core.simulation import simulate
+from pm_joint_ros import study
 from pm_joint_ros.sil import run_sil
 
 from conftest import CONFIG, new_domain_id, scenario
@@ -79,3 +82,16 @@ def test_wall_clock_run_tracks_loosely(domain_id, tmp_path):
     assert trace['t'].size > 100 and trace['t'][-1] >= 2.5
     late = trace['t'] >= 1.5          # after the start-up transient
     assert np.sqrt(np.mean(trace['e1'][late] ** 2)) < 0.05
+
+
+def test_study_and_sil_of_one_edited_file_agree_on_rms_e1_ss(tmp_path, domain_id):
+    edited = tmp_path / 'case1_k6.yaml'
+    edited.write_text(CASE1.read_text().replace('    preset: default\n',
+                                                '    preset: default\n    k: 6.0\n'))
+    live = run_sil(edited, 6.0, domain_id=domain_id)
+    assert study.main(['--duration', '6', '--out', str(tmp_path / 'study'), '--scenario',
+                       str(edited), '--controller', 'file', '--no-figures']) == 0
+    row, = json.loads((tmp_path / 'study' / 'study.json').read_text())
+    assert (row['controller'], row['gains']) == ('adaptive_nn', 'file')
+    assert row['rms_e1_ss'] == pytest.approx(live.metrics['rms_e1_ss'], abs=1e-6)
+    assert row['rms_e1_ss'] != offline('case1_deadzone', 6.0)['e1'][5000:].std()

@@ -15,7 +15,7 @@ The weight laws are integrated with forward Euler over one control period. The l
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from enum import Enum
 from typing import Dict, NamedTuple, Optional
 
@@ -24,6 +24,7 @@ import numpy as np
 from .deadzone import DeadZone
 from .deadzone_inverse import AdaptiveDeadZoneInverse, InverseBounds, InverseGains
 from .network import sigmoid
+from .parameter_fields import check_fields, parameter
 from .reference import ReferenceSample
 
 
@@ -37,38 +38,53 @@ class Law(str, Enum):
     ADAPTIVE_INVERSE = 'adaptive_inverse'
 
 
+def gain(default: float, description: str, unit: str, low: float, high: float) -> float:
+    """A gain field: changeable at run time, its default the ``default`` preset's."""
+    return parameter(default, description, unit=unit, low=low, high=high, dynamic=True,
+                     from_preset=True)
+
+
 @dataclass(frozen=True)
 class Gains:
     """Gains and learning rates; every one may change while the controller runs."""
 
-    k: float = 8.0                  # k of (7): r = k e1 + e2
-    feedback_gain: float = 10.0     # K_r of (13) (printed K_v in Sec. IV)
-    rate_va: float = 0.9            # gamma_Va of (14)
-    rate_vb: float = 0.9            # gamma_Vb of (17)
-    rate_wb: float = 0.3            # gamma_Wb of (18)
-    rate_zeta: float = 0.1          # gamma_zeta of (23)
-    leak_va: float = 0.005          # I_Va of (14)
-    leak_vb: float = 0.005          # I_Vb of (17); the paper prints -0.005
-    leak_wb: float = 0.005          # I_Wb of (18); the paper prints -0.005
-    leak_zeta: float = 0.05         # I_zeta of (23)
-    alpha: float = 0.1              # alpha of (22) and Y2; the paper has 0.01
-    xi: float = 0.01                # xi, the constant input of Y2
+    k: float = gain(8.0, 'k of (7): filtered error r = k e1 + e2', '1/s', 1e-3, 1e3)
+    # K_r of (13), printed K_v in Sec. IV
+    feedback_gain: float = gain(10.0, 'K_r of (13): feedback on r', '1/s', 0.0, 1e4)
+    rate_va: float = gain(0.9, 'gamma_Va: learning rate of NN1 output weights (14)', '',
+                          0.0, 1e3)
+    rate_vb: float = gain(0.9, 'gamma_Vb: learning rate of NN2 output weights (17)', '',
+                          0.0, 1e3)
+    rate_wb: float = gain(0.3, 'gamma_Wb: learning rate of NN2 input weights (18)', '',
+                          0.0, 1e3)
+    rate_zeta: float = gain(0.1, 'gamma_zeta: learning rate of the robust gain (23)', '',
+                            0.0, 1e3)
+    leak_va: float = gain(0.005, 'I_Va: leakage of (14)', '', -1.0, 1e2)
+    # the paper prints -0.005 for I_Vb and I_Wb (preset paper)
+    leak_vb: float = gain(0.005, 'I_Vb: leakage of (17); negative values grow without bound',
+                          '', -1.0, 1e2)
+    leak_wb: float = gain(0.005, 'I_Wb: leakage of (18); negative values grow without bound',
+                          '', -1.0, 1e2)
+    leak_zeta: float = gain(0.05, 'I_zeta: leakage of (23)', '', -1.0, 1e2)
+    # the paper has alpha = 0.01 (preset paper)
+    alpha: float = gain(0.1, 'alpha: smoothing width of tanh in the robust term (22) and scale '
+                        'of r in Y2', '', 1e-4, 1e2)
+    xi: float = gain(0.01, 'xi: constant input of NN2 (Y2)', '', -1e2, 1e2)
     # the adaptive dead-zone inverse (law adaptive_inverse only; docs/compensator.md)
-    rate_breakpoint: float = 1000.0  # gamma_b: learning rate of the estimated breakpoints
-    rate_slope: float = 1.0          # gamma_q: learning rate of the estimated inverse slopes 1/m
-    inverse_smoothing: float = 0.05  # epsilon (V): width of the smooth switch between branches
-    branch_filter: float = 0.02      # tau (s): low-pass of the desired output choosing the branch
-    inverse_normalization: float = 0.01  # r_n (rad/s): the update is divided by 1 + (r/r_n)^2
+    rate_breakpoint: float = gain(1000.0, 'gamma_b: learning rate of the estimated dead-zone '
+                                  'breakpoints (adaptive_inverse)', '', 0.0, 1e6)
+    rate_slope: float = gain(1.0, 'gamma_q: learning rate of the estimated inverse slopes 1/m '
+                             '(adaptive_inverse)', '', 0.0, 1e6)
+    inverse_smoothing: float = gain(0.05, 'epsilon: width of the smooth switch between the two '
+                                    'branches of the inverse (adaptive_inverse)', 'V', 1e-4, 1e2)
+    branch_filter: float = gain(0.02, 'tau: time constant of the low-pass of the desired output '
+                                'that chooses the branch of the inverse (adaptive_inverse)', 's',
+                                1e-6, 1e2)
+    inverse_normalization: float = gain(0.01, 'r_n: the inverse update is divided by '
+                                        '1 + (r/r_n)^2 (adaptive_inverse)', 'rad/s', 1e-6, 1e6)
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            if not math.isfinite(getattr(self, f.name)):
-                raise ValueError(f'{f.name} = {getattr(self, f.name)} must be finite')
-        if self.alpha <= 0.0:
-            raise ValueError(f'alpha = {self.alpha} must be > 0')
-        for name in ('inverse_smoothing', 'branch_filter', 'inverse_normalization'):
-            if getattr(self, name) <= 0.0:
-                raise ValueError(f'{name} = {getattr(self, name)} must be > 0')
+        check_fields(self)
 
     @property
     def inverse(self) -> InverseGains:
@@ -93,19 +109,22 @@ PRESETS: Dict[str, Gains] = {
 class NetworkStructure:
     """Sizes and initialization of NN1 and NN2; fixed for the life of a controller."""
 
-    hidden_dynamics: int = 11           # n, hidden units of NN1 (3-n-1)
-    hidden_compensator: int = 21        # m, hidden units of NN2 (5-m-1)
-    initialization: str = 'constant'    # 'constant' (the paper) or 'random' (seeded)
-    initial_output_weight: float = -0.1  # every V entry; the paper's -0.1
-    initial_input_weight: float = 0.1    # every W entry ('constant'), or the half-width ('random')
-    seed: int = 0
+    hidden_dynamics: int = parameter(11, 'n: hidden units of NN1, 3-n-1 (fixed once started)',
+                                     low=1, high=10000)
+    hidden_compensator: int = parameter(21, 'm: hidden units of NN2, 5-m-1 (fixed once started)',
+                                        low=1, high=10000)
+    initialization: str = parameter('constant', 'Initial weights: constant (the paper: every W '
+                                    'initial_input_weight, every V initial_output_weight) or '
+                                    'random (W uniform in +-initial_input_weight, seeded)',
+                                    choices=('constant', 'random'))
+    initial_output_weight: float = parameter(-0.1, 'Initial value of every V entry (the paper: '
+                                             '-0.1)', low=-1e3, high=1e3)
+    initial_input_weight: float = parameter(0.1, 'Initial W entries (constant) or their '
+                                            'half-width (random)', low=-1e3, high=1e3)
+    seed: int = parameter(0, 'Seed of the random initialization', low=0, high=2**31 - 1)
 
     def __post_init__(self) -> None:
-        if self.hidden_dynamics < 1 or self.hidden_compensator < 1:
-            raise ValueError('hidden_dynamics and hidden_compensator must be >= 1')
-        if self.initialization not in ('constant', 'random'):
-            raise ValueError(f"initialization = {self.initialization!r} must be 'constant' "
-                             "or 'random'")
+        check_fields(self)
 
     def initial_weights(self) -> Dict[str, np.ndarray]:
         """W_a (3 x n), V_a (n+1), W_b (5 x m), V_b (m+1) as set at t = 0."""

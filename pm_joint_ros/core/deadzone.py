@@ -4,6 +4,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .parameter_fields import check_fields, parameter
+
 
 @dataclass(frozen=True)
 class DeadZone:
@@ -12,19 +14,17 @@ class DeadZone:
     ``lower`` is b1 (<= 0), ``upper`` is b2 (>= 0); the paper has b1 = -3, b2 = 4, unit slopes.
     """
 
-    lower: float = 0.0
-    upper: float = 0.0
-    slope_lower: float = 1.0
-    slope_upper: float = 1.0
+    lower: float = parameter(0.0, 'Dead-zone lower bound b1 (<= 0)', unit='V', low=-1e3,
+                             high=0.0, dynamic=True, name='deadzone_lower')
+    upper: float = parameter(0.0, 'Dead-zone upper bound b2 (>= 0)', unit='V', low=0.0,
+                             high=1e3, dynamic=True, name='deadzone_upper')
+    slope_lower: float = parameter(1.0, 'Dead-zone slope s_l below b1', low=1e-3, high=1e3,
+                                   dynamic=True)
+    slope_upper: float = parameter(1.0, 'Dead-zone slope s_r above b2', low=1e-3, high=1e3,
+                                   dynamic=True)
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.lower) and self.lower <= 0.0):
-            raise ValueError(f'deadzone_lower (b1) = {self.lower} must be finite and <= 0')
-        if not (math.isfinite(self.upper) and self.upper >= 0.0):
-            raise ValueError(f'deadzone_upper (b2) = {self.upper} must be finite and >= 0')
-        for name, slope in (('slope_lower', self.slope_lower), ('slope_upper', self.slope_upper)):
-            if not (math.isfinite(slope) and slope > 0.0):
-                raise ValueError(f'{name} = {slope} must be finite and > 0')
+        check_fields(self)
 
     def output(self, u: float) -> float:
         """D(u): the actuator output for input u."""
@@ -48,11 +48,13 @@ class Actuator:
     """Valve saturation |u| <= limit (0 or inf: none), then the dead-zone."""
 
     deadzone: DeadZone = DeadZone()
-    limit: float = 0.0
+    limit: float = parameter(0.0, 'Valve input limit |u| <= input_limit before the dead-zone; '
+                             '0 means none', unit='V', low=0.0, high=1e6, dynamic=True,
+                             name='input_limit')
 
     def __post_init__(self) -> None:
-        if math.isnan(self.limit) or self.limit < 0.0:
-            raise ValueError(f'input_limit = {self.limit} must be >= 0 (0 or inf: no limit)')
+        if self.limit != math.inf:
+            check_fields(self)
 
     @property
     def has_limit(self) -> bool:

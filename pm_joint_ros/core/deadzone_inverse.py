@@ -31,6 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .parameter_fields import ParameterError, check_fields, parameter
+
 
 @dataclass(frozen=True)
 class InverseBounds:
@@ -41,16 +43,21 @@ class InverseBounds:
     allowed, slope_max: the loop gain ``b0 m q`` then starts at or below ``b0``, never above.
     """
 
-    slope_min: float = 0.25
-    slope_max: float = 2.0
-    breakpoint_max: float = 20.0
+    slope_min: float = parameter(0.25, 'adaptive_inverse: prior lower bound of the dead-zone '
+                                 'slopes (projection; fixed once started)', low=1e-3, high=1e3,
+                                 name='inverse_slope_min')
+    slope_max: float = parameter(2.0, 'adaptive_inverse: prior upper bound of the dead-zone '
+                                 'slopes, also the initial estimate (projection; fixed once '
+                                 'started)', low=1e-3, high=1e3, name='inverse_slope_max')
+    breakpoint_max: float = parameter(20.0, 'adaptive_inverse: prior bound of |b1|, |b2| '
+                                      '(projection; fixed once started)', unit='V', low=0.0,
+                                      high=1e4, name='inverse_breakpoint_max')
 
     def __post_init__(self) -> None:
-        if not 0.0 < self.slope_min <= self.slope_max < math.inf:
-            raise ValueError(f'slope bounds [{self.slope_min}, {self.slope_max}] must satisfy '
-                             '0 < inverse_slope_min <= inverse_slope_max')
-        if not 0.0 <= self.breakpoint_max < math.inf:
-            raise ValueError(f'inverse_breakpoint_max = {self.breakpoint_max} must be >= 0')
+        check_fields(self)
+        if self.slope_min > self.slope_max:
+            raise ParameterError(f'slope bounds [{self.slope_min}, {self.slope_max}] must '
+                                 'satisfy inverse_slope_min <= inverse_slope_max')
 
 
 @dataclass(frozen=True)

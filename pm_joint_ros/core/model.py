@@ -9,6 +9,8 @@ import math
 from dataclasses import dataclass
 from typing import Protocol, Tuple
 
+from .parameter_fields import check_fields, parameter
+
 State = Tuple[float, float]
 
 
@@ -16,8 +18,13 @@ State = Tuple[float, float]
 class Disturbance:
     """d(y, t) = amplitude sin(y1 + y2) cos(frequency t), an acceleration (rad/s^2)."""
 
-    amplitude: float = 0.2
-    frequency: float = 1.0
+    amplitude: float = parameter(0.2, 'A_d of d = A_d sin(y1 + y2) cos(w_d t)', unit='rad/s^2',
+                                 low=-1e3, high=1e3, dynamic=True, name='disturbance_amplitude')
+    frequency: float = parameter(1.0, 'w_d of the disturbance', unit='rad/s', low=0.0,
+                                 high=1e3, dynamic=True, name='disturbance_frequency')
+
+    def __post_init__(self) -> None:
+        check_fields(self)
 
     def __call__(self, y1: float, y2: float, t: float) -> float:
         if self.amplitude == 0.0:
@@ -39,10 +46,16 @@ class Plant(Protocol):
 class NormalizedPlant:
     """y2' = g(y) + b0 V + d(y, t) with g(y) = d1 y1 + d2 y2 (Sec. II-B)."""
 
-    b0: float = 2.0
-    d1: float = 0.1
-    d2: float = 0.65
+    b0: float = parameter(2.0, 'Normalized form: input gain b0', unit='rad/s^2/V', low=1e-6,
+                          high=1e4)
+    d1: float = parameter(0.1, 'Normalized form: g = d1 y1 + d2 y2', unit='1/s^2', low=-1e4,
+                          high=1e4)
+    d2: float = parameter(0.65, 'Normalized form: g = d1 y1 + d2 y2', unit='1/s', low=-1e4,
+                          high=1e4)
     disturbance: Disturbance = Disturbance()
+
+    def __post_init__(self) -> None:
+        check_fields(self)
 
     def acceleration(self, y1: float, y2: float, v: float, t: float) -> float:
         return self.d1 * y1 + self.d2 * y2 + self.b0 * v + self.disturbance(y1, y2, t)
@@ -60,25 +73,29 @@ class MusclePair:
     damping N m s/rad; ``kf1..kf3`` in m^2 (force per pressure), ``kf4`` in N.
     """
 
-    k0: float            # Pa/V: pressure per volt
-    u0: float            # V: preload voltage, P_b0 = k0 u0
-    kv: float            # voltage distribution coefficient (dimensionless)
-    kf1: float
-    kf2: float
-    kf3: float
-    kf4: float
-    eps0: float          # initial contraction ratio
-    l0: float            # initial muscle length
-    radius: float        # R, lever arm of both muscles
-    inertia: float       # Ic
-    damping: float       # Kd
+    k0: float = parameter(2e4, 'Physical: pressure per volt k0', unit='Pa/V', low=1e-6,
+                          high=1e9)
+    u0: float = parameter(5.0, 'Physical: preload voltage u0 (P_b0 = k0 u0)', unit='V',
+                          low=0.0, high=1e4)
+    kv: float = parameter(0.75, 'Physical: voltage distribution coefficient kv', low=1e-9,
+                          high=1e6)
+    kf1: float = parameter(7.1e-3, 'Physical: force factor kf1', unit='m^2', low=-1.0, high=1.0)
+    kf2: float = parameter(-1.42e-2, 'Physical: force factor kf2', unit='m^2', low=-1.0,
+                           high=1.0)
+    kf3: float = parameter(4.41e-3, 'Physical: force factor kf3', unit='m^2', low=-1.0, high=1.0)
+    kf4: float = parameter(0.0, 'Physical: force offset kf4', unit='N', low=-1e5, high=1e5)
+    eps0: float = parameter(0.1, 'Physical: initial contraction ratio eps0', low=0.0, high=0.5)
+    l0: float = parameter(0.4, 'Physical: initial muscle length l0', unit='m', low=1e-3,
+                          high=10.0)
+    radius: float = parameter(0.015, 'Physical: lever arm R of both muscles', unit='m',
+                              low=1e-4, high=10.0)
+    inertia: float = parameter(0.7, 'Physical: moment of inertia Ic', unit='kg m^2', low=1e-6,
+                               high=1e4)
+    damping: float = parameter(0.45, 'Physical: damping Kd', unit='N m s/rad', low=0.0,
+                               high=1e4)
 
     def __post_init__(self) -> None:
-        for name in ('k0', 'kv', 'l0', 'radius', 'inertia'):
-            if not getattr(self, name) > 0.0:
-                raise ValueError(f'{name} = {getattr(self, name)} must be > 0')
-        if self.damping < 0.0 or self.u0 < 0.0:
-            raise ValueError('damping and u0 must be >= 0')
+        check_fields(self)
 
     def force_factor(self, eps: float) -> float:
         """kf1 eps^2 + kf2 eps + kf3: the force per unit pressure at contraction eps (1)."""

@@ -3,7 +3,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple, Protocol, Sequence
+from typing import List, NamedTuple, Protocol, Sequence
+
+from .parameter_fields import check_fields, parameter
 
 
 class ReferenceSample(NamedTuple):
@@ -22,10 +24,10 @@ class Reference(Protocol):
 class Sine:
     """theta_d = amplitude sin(frequency t + phase) + offset; the paper's is sin(t)."""
 
-    amplitude: float = 1.0
-    frequency: float = 1.0
-    offset: float = 0.0
-    phase: float = 0.0
+    amplitude: float
+    frequency: float
+    offset: float
+    phase: float
 
     def sample(self, t: float) -> ReferenceSample:
         w = self.frequency
@@ -40,9 +42,9 @@ class Sine:
 class MultiSine:
     """A sum of sines around an offset: rich excitation for the adaptive laws."""
 
-    amplitudes: Sequence[float] = (0.5, 0.3)
-    frequencies: Sequence[float] = (1.0, 2.7)
-    offset: float = 0.0
+    amplitudes: Sequence[float]
+    frequencies: Sequence[float]
+    offset: float
 
     def __post_init__(self) -> None:
         if len(self.amplitudes) != len(self.frequencies) or not self.amplitudes:
@@ -64,14 +66,10 @@ class MultiSine:
 class MinimumJerkStep:
     """A smoothed step from ``start`` to ``goal`` over [step_time, step_time + duration]."""
 
-    start: float = 0.0
-    goal: float = 0.5
-    step_time: float = 1.0
-    duration: float = 1.0
-
-    def __post_init__(self) -> None:
-        if not self.duration > 0.0:
-            raise ValueError(f'step_duration = {self.duration} must be > 0')
+    start: float
+    goal: float
+    step_time: float
+    duration: float   # > 0
 
     def sample(self, t: float) -> ReferenceSample:
         tau = min(max((t - self.step_time) / self.duration, 0.0), 1.0)
@@ -82,3 +80,43 @@ class MinimumJerkStep:
         ds = (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / self.duration
         dds = (60 * tau - 180 * tau**2 + 120 * tau**3) / self.duration**2
         return ReferenceSample(self.start + span * s, span * ds, span * dds)
+
+
+@dataclass(frozen=True)
+class ReferenceParameters:
+    """Which reference the controller follows, and its settings (the controller's parameters)."""
+
+    reference: str = parameter('sine', 'Reference trajectory theta_d(t): sine, multisine or '
+                               'min_jerk_step', choices=('sine', 'multisine', 'min_jerk_step'))
+    reference_amplitude: float = parameter(1.0, 'Sine amplitude', unit='rad', low=0.0, high=10.0)
+    reference_frequency: float = parameter(1.0, 'Sine angular frequency', unit='rad/s', low=0.0,
+                                           high=1e3)
+    reference_offset: float = parameter(0.0, 'Offset of the sine and the multisine', unit='rad',
+                                        low=-10.0, high=10.0)
+    reference_phase: float = parameter(0.0, 'Sine phase', unit='rad', low=-10.0, high=10.0)
+    multisine_amplitudes: List[float] = parameter([0.5, 0.3], 'Multisine amplitudes',
+                                                  unit='rad')
+    multisine_frequencies: List[float] = parameter([1.0, 2.7], 'Multisine angular frequencies',
+                                                   unit='rad/s')
+    step_start: float = parameter(0.0, 'Minimum-jerk step: start angle', unit='rad', low=-10.0,
+                                  high=10.0)
+    step_goal: float = parameter(0.5, 'Minimum-jerk step: goal angle', unit='rad', low=-10.0,
+                                 high=10.0)
+    step_time: float = parameter(1.0, 'Minimum-jerk step: start time', unit='s', low=0.0,
+                                 high=1e6)
+    step_duration: float = parameter(1.0, 'Minimum-jerk step: duration', unit='s', low=1e-3,
+                                     high=1e6)
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+
+    def trajectory(self) -> Reference:
+        """The reference these settings describe."""
+        if self.reference == 'sine':
+            return Sine(self.reference_amplitude, self.reference_frequency,
+                        self.reference_offset, self.reference_phase)
+        if self.reference == 'multisine':
+            return MultiSine(tuple(self.multisine_amplitudes), tuple(self.multisine_frequencies),
+                             self.reference_offset)
+        return MinimumJerkStep(self.step_start, self.step_goal, self.step_time,
+                               self.step_duration)

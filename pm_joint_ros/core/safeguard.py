@@ -14,15 +14,15 @@ from .reference import ReferenceSample
 class SafeguardedController:
     """An AdaptiveController whose every command is finite; counts the resets it needed."""
 
-    def __init__(self, law: AdaptiveController) -> None:
-        self.law = law
+    def __init__(self, adaptive: AdaptiveController) -> None:
+        self.adaptive = adaptive
         self.numeric_resets = 0
 
     def step(self, y1: float, y2: float, ref: ReferenceSample, dt: float) -> ControlOutput:
-        out = self.law.step(y1, y2, ref, dt)
-        if math.isfinite(out.u) and self.law.weights_finite():
+        out = self.adaptive.step(y1, y2, ref, dt)
+        if math.isfinite(out.u) and self.adaptive.weights_finite():
             return out
-        self.law.reset()
+        self.adaptive.reset()
         self.numeric_resets += 1
-        return AdaptiveController(self.law.gains, self.law.structure, Law.PD).step(
-            y1, y2, ref, dt)
+        return AdaptiveController(gains=self.adaptive.gains, structure=self.adaptive.structure,
+                                  law=Law.PD).step(y1, y2, ref, dt)

@@ -46,13 +46,8 @@ class PlantSetup:
 
     plant: Plant
     actuator: Actuator
-    initial_state: State = (1.0, 0.0)
-    integration_step: float = 1e-3
-
-    def __post_init__(self) -> None:
-        if not 0.0 < self.integration_step <= 1e-3:
-            raise ValueError(f'integration_step = {self.integration_step} must be in '
-                             '(0, 0.001] s')
+    initial_state: State
+    integration_step: float      # s, the largest RK4 step
 
 
 @dataclass

@@ -1,6 +1,7 @@
 """Figures in the manner of the paper's Figs. 2-9, from traces of one or more runs."""
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Mapping
 
@@ -99,3 +100,9 @@ def _save(fig: plt.Figure, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def file_stem(text: str) -> str:
+    """``text`` as a file name: each run of other characters than letters, digits, ``-._`` is
+    one ``_``."""
+    return re.sub(r'[^A-Za-z0-9._-]+', '_', text).strip('_') or 'run'

@@ -32,10 +32,10 @@ TABLE_COLUMNS = ('rms_e1_ss', 'max_e1_ss', 't_settle_001', 'max_u', 'tv_u_ss',
 
 
 def format_table(rows: Sequence[Dict[str, object]]) -> str:
-    """The rows as a fixed-width text table (also valid Markdown)."""
-    return markdown_table(('scenario', 'controller') + TABLE_COLUMNS, 2,
-                          [[r['scenario'], r['controller']] + [r.get(c) for c in TABLE_COLUMNS]
-                           for r in rows])
+    """The rows as a fixed-width text table (also valid Markdown); ``gains``: file or preset."""
+    return markdown_table(('scenario', 'controller', 'gains') + TABLE_COLUMNS, 3,
+                          [[r['scenario'], r['controller'], r.get('gains')]
+                           + [r.get(c) for c in TABLE_COLUMNS] for r in rows])
 
 
 def spread_text(s: Mapping[str, float], digits: int = 3) -> str:

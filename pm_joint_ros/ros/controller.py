@@ -28,7 +28,7 @@ from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
 
 from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_controller,
-                              build_gains, build_reference)
+                              build_controller_options, build_gains, build_reference)
 from ..core.safeguard import SafeguardedController
 from ..core.simulation import period_ns
 from .node_main import run_node
@@ -40,7 +40,7 @@ from .parameters import declare, on_change
 
 WARN_EVERY = 2.0   # s between repeated warnings of one kind
 
-State = Tuple[int, float, float]   # stamp (ns), position, velocity
+StampedState = Tuple[int, float, float]   # stamp (ns), position, velocity
 
 
 class ControllerNode(Node):
@@ -50,12 +50,13 @@ class ControllerNode(Node):
         super().__init__('controller', **kwargs)
         self.values = declare(self, CONTROLLER_PARAMETERS,
                               shared=[s.name for s in PLANT_PARAMETERS])
+        self.options = build_controller_options(self.values)
         self.controller = SafeguardedController(build_controller(self.values))
         self.reference = build_reference(self.values)
-        self.period_ns = period_ns(float(self.values['control_rate']))
+        self.period_ns = period_ns(self.options.control_rate)
         self.dt = self.period_ns / 1e9
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
-        self.latest: Optional[State] = None
+        self.latest: Optional[StampedState] = None
         self.latest_received: Optional[Time] = None   # node-clock time of the latest valid state
         self.served_ns = -1            # stamp of the last state the law was run on
         self.start_ns: Optional[int] = None
@@ -72,23 +73,29 @@ class ControllerNode(Node):
         self.create_timer(self.dt, self.on_tick)
         self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
-        on_change(self, CONTROLLER_PARAMETERS, self.values, check=build_gains,
-                  apply=self._apply_gains)
+        on_change(self, CONTROLLER_PARAMETERS, self.values, check=self._check_changes,
+                  apply=self._apply_changes)
         self.get_logger().info(
-            f"{self.values['law']} law, preset {self.values['preset']}, "
-            f"{self.values['control_rate']:g} Hz, {'simulated' if self.sim_time else 'wall'} time")
+            f'{self.options.law} law, preset {self.options.preset}, '
+            f"{self.options.control_rate:g} Hz, {'simulated' if self.sim_time else 'wall'} time")
 
     @property
-    def law(self):
+    def adaptive(self):
         """The control law with its adaptive state."""
-        return self.controller.law
+        return self.controller.adaptive
 
-    def _apply_gains(self, values) -> None:
-        self.law.gains = build_gains(values)
-        self.get_logger().info('gains updated')
+    @staticmethod
+    def _check_changes(values) -> None:
+        build_controller_options(values)
+        build_gains(values)
+
+    def _apply_changes(self, values) -> None:
+        self.options = build_controller_options(values)
+        self.adaptive.gains = build_gains(values)
+        self.get_logger().info('parameters updated')
 
     def on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        self.law.reset()
+        self.adaptive.reset()
         self.counters['resets'] += 1
         response.success = True
         response.message = 'adaptive weights and zeta set back to their initial values'
@@ -122,7 +129,7 @@ class ControllerNode(Node):
 
     def _state_timed_out(self) -> bool:
         """No valid state for state_timeout: publish 0 V once, warn once, and wait."""
-        timeout = float(self.values['state_timeout'])
+        timeout = self.options.state_timeout
         if self.stale or self.latest_received is None or timeout <= 0.0:
             return self.stale
         age = (self.get_clock().now() - self.latest_received).nanoseconds / 1e9
@@ -144,7 +151,7 @@ class ControllerNode(Node):
         if stamp > self.served_ns and stamp <= self.get_clock().now().nanoseconds:
             self.serve(self.latest)
 
-    def serve(self, state: State) -> None:
+    def serve(self, state: StampedState) -> None:
         """Run the law on one sampled state and publish its outputs."""
         stamp_ns, y1, y2 = state
         if self.start_ns is None:
@@ -162,7 +169,7 @@ class ControllerNode(Node):
         stamp = Time(nanoseconds=stamp_ns).to_msg()
         self.reference_pub.publish(joint_state(stamp, ref.position, ref.velocity,
                                                ref.acceleration))
-        norms = self.law.norms()
+        norms = self.adaptive.norms()
         self.state_pub.publish(labelled_array(CONTROLLER_STATE_LABELS, (
             out.e1, out.e2, out.r, out.u_dc, out.u_dl, out.u_dr, out.g_hat,
             *(math.nan if norms[k] is None else norms[k]

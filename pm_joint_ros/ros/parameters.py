@@ -21,7 +21,7 @@ ROS_OWN_PARAMETERS = frozenset({'use_sim_time', 'start_type_description_service'
 
 def descriptor(spec: ParameterSpec) -> ParameterDescriptor:
     """The ROS descriptor of a spec: description, allowed values, range, read-only."""
-    d = ParameterDescriptor(description=spec.description, read_only=not spec.dynamic,
+    d = ParameterDescriptor(description=spec.text, read_only=not spec.dynamic,
                             additional_constraints=f'allowed: {spec.allowed}')
     if spec.low is not None and isinstance(spec.default, float):
         d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),

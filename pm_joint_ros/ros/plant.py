@@ -23,8 +23,8 @@ from std_msgs.msg import Float64
 
 from ..core.model import advance
 from ..core.model import PhysicalPlant
-from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_actuator,
-                              build_plant)
+from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_plant,
+                              build_plant_options)
 from ..core.simulation import period_ns
 from .interface import (ACTUATOR_OUTPUT, CLOCK, DIAGNOSTICS, DIAGNOSTICS_PERIOD, JOINT_STATES,
                         LATEST_QOS, STREAM_QOS, VOLTAGE_COMMAND, diagnostics, joint_state)
@@ -42,9 +42,10 @@ class PlantNode(Node):
         super().__init__('plant', **kwargs)
         self.values = declare(self, PLANT_PARAMETERS,
                               shared=[s.name for s in CONTROLLER_PARAMETERS])
+        self.options = build_plant_options(self.values)
         self.setup = build_plant(self.values)
-        self.sim_mode = self.values['time_mode'] == 'sim'
-        self.period_ns = period_ns(float(self.values['control_rate']))
+        self.sim_mode = self.options.time_mode == 'sim'
+        self.period_ns = period_ns(self.options.control_rate)
         self.state = self.setup.initial_state
         self.t_ns = 0                       # simulated time since start
         self.output = self.setup.actuator.output(0.0)
@@ -60,7 +61,7 @@ class PlantNode(Node):
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
         self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics, clock=self.steady)
         self.create_subscription(Float64, VOLTAGE_COMMAND, self.on_command, LATEST_QOS)
-        on_change(self, PLANT_PARAMETERS, self.values, check=build_actuator,
+        on_change(self, PLANT_PARAMETERS, self.values, check=build_plant,
                   apply=self._apply_parameters)
         if self.sim_mode:
             self.clock_pub = self.create_publisher(ClockMsg, CLOCK, 10)
@@ -71,13 +72,14 @@ class PlantNode(Node):
             self.create_timer(1e-3, self.on_sim_timer, clock=self.steady)
         else:
             self.last_step_wall = self.steady.now()
-            self.create_timer(1.0 / float(self.values['publish_rate']), self.on_wall_timer,
+            self.create_timer(1.0 / self.options.publish_rate, self.on_wall_timer,
                               clock=self.steady)
         self.get_logger().info(
-            f"{self.values['model']} plant, dead-zone [{self.setup.actuator.deadzone.lower:g}, "
-            f"{self.setup.actuator.deadzone.upper:g}] V, {self.values['time_mode']} time")
+            f'{self.options.model} plant, dead-zone [{self.setup.actuator.deadzone.lower:g}, '
+            f'{self.setup.actuator.deadzone.upper:g}] V, {self.options.time_mode} time')
 
     def _apply_parameters(self, values) -> None:
+        self.options = build_plant_options(values)
         self.setup = build_plant(values)
 
     # commands ---------------------------------------------------------------------------
@@ -117,7 +119,7 @@ class PlantNode(Node):
         self.state = advance(self.setup.plant, self.state, self.output, self.t_ns / 1e9,
                              self.period_ns / 1e9, self.setup.integration_step)
         self.t_ns += self.period_ns
-        rtf = float(self.values['real_time_factor'])
+        rtf = self.options.real_time_factor
         if rtf > 0.0:
             self.pending = self.wall_start.nanoseconds + int(self.t_ns / rtf)
             self.on_sim_timer()
@@ -126,7 +128,7 @@ class PlantNode(Node):
 
     def ready_to_start(self) -> bool:
         """Lockstep starts once the controller (and any listener asked for) is connected."""
-        wanted = int(self.values['start_subscribers'])
+        wanted = self.options.start_subscribers
         return (self.state_pub.get_subscription_count() >= wanted
                 and self.output_pub.get_subscription_count() >= wanted - 1
                 and self.count_publishers(VOLTAGE_COMMAND) > 0)
@@ -159,7 +161,7 @@ class PlantNode(Node):
         now = self.steady.now()
         elapsed = (now - self.last_step_wall).nanoseconds / 1e9
         self.last_step_wall = now
-        timeout = float(self.values['command_timeout'])
+        timeout = self.options.command_timeout
         idle = (now - self.last_command_wall).nanoseconds / 1e9
         if timeout > 0.0 and idle > timeout and not self.timed_out:
             self.timed_out = True
