@@ -8,7 +8,7 @@
 #   swings one muscle between 0 and 2 bar. Beyond that a pressure would go negative: it is clamped.
 # * Muscle length 0.4 m at 10 % initial contraction, lever arm 15 mm, a limb of 0.7 kg m^2,
 #   viscous damping 0.45 N m s/rad.
-# Linearized at theta = 0 (SPEC §1): b0 = 1.97, d1 = -2.05, d2 = -0.64 — the order of the paper's
+# Linearized at theta = 0 (docs/design.md §1): b0 = 1.97, d1 = -2.05, d2 = -0.64 — the order of the paper's
 # cases. Note d1 < 0: a real antagonistic pair is a restoring spring, unlike the paper's d1 > 0.
 /**:
   ros__parameters:

@@ -230,7 +230,8 @@ def lockstep_in_process(scenario: Scenario, seconds: float, executor_kind: str) 
         while not plant.started:
             executor.spin_once(timeout_sec=0.01)
         start, end_ns = time.perf_counter(), int(seconds * 1e9)
-        while plant.t_ns < end_ns:        # spin_once: EventsExecutor.spin() is unsafe (SPEC §8)
+        # spin_once: EventsExecutor.spin() is unsafe (docs/design.md §8)
+        while plant.t_ns < end_ns:
             executor.spin_once(timeout_sec=0.1)
         return seconds / (time.perf_counter() - start)
     finally:
@@ -369,7 +370,8 @@ def format_report(report: Dict[str, object]) -> str:
         lines += ['| NN2 compensator, per step | µs, median (min-max) | iterations |',
                   '|---|---|---|',
                   f"| static (the paper) | {spread_text(c['static_us'])} | 1 |",
-                  f"| fixed point to {FIXED_POINT_TOLERANCE:g} V | {spread_text(c['fixed_point_us'])}"
+                  f'| fixed point to {FIXED_POINT_TOLERANCE:g} V | '
+                  f"{spread_text(c['fixed_point_us'])}"
                   f" | median {c['iterations_median']:g}, max {c['iterations_max']}, "
                   f"{c['not_converged']} of {c['steps']} not converged |", '']
     if 'offline' in report:

@@ -1,4 +1,4 @@
-"""Plot command: the paper's figures and the SPEC §5 metrics of recorded runs or of a study.
+"""Plot command: the paper's figures and the metrics of recorded runs or of a study.
 
     plot RUN_DIR_OR_BAG [RUN_DIR_OR_BAG ...] [--out DIR] [--format png|svg|pdf]
 
@@ -50,7 +50,7 @@ def find_bag(path: Path) -> Path:
 
 
 def run_row(run: BagRun) -> Dict[str, object]:
-    """The run's metrics row (SPEC §5), named after the run folder's metrics.json if there."""
+    """The run's metrics row (docs/design.md §5), named as the run folder's metrics.json says."""
     samples = run.collector.samples
     n = samples.instants()
     stamps = np.array([stamp for stamp, _, _ in samples.references[:n]])

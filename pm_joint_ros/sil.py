@@ -6,9 +6,9 @@
 By default plant and controller run in this process on one SingleThreadedExecutor, in simulated
 time, in lockstep, as fast as they go; ``--processes`` starts each as its own process, as a launch
 file would. A monitor node listens to the topics; at the end (or on Ctrl-C or SIGTERM, with the
-results so far) the metrics of SPEC §5, computed from what went over the topics, are printed and
-the run folder is written: ``metrics.json``, ``figures/run.png``, ``report.md`` and, with
-``--record``, the bag ``bag/`` that a recorder node wrote during the run.
+results so far) the metrics of docs/design.md §5, computed from what went over the topics, are
+printed and the run folder is written: ``metrics.json``, ``figures/run.png``, ``report.md`` and,
+with ``--record``, the bag ``bag/`` that a recorder node wrote during the run.
 """
 from __future__ import annotations
 
@@ -69,7 +69,8 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
     With ``bag``, a recorder writes the run there (``storage`` mcap or sqlite3); the plant
     then waits for it as a third listener before the first step, so the bag holds every message.
     ``executor_kind`` 'events' spins this process's nodes on rclpy's EventsExecutor (through
-    ``spin_once``: its ``spin`` is unsafe, SPEC §8) instead of the SingleThreadedExecutor.
+    ``spin_once``: its ``spin`` is unsafe, docs/design.md §8) instead of the
+    SingleThreadedExecutor.
     """
     scenario = load_scenario(scenario_file)
     expected = int(round(duration * scenario.control_rate))
@@ -95,7 +96,7 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
             nodes.append(recorder)
         if processes:
             children.append(start_node('controller', scenario_file, overrides['controller'],
-                                        domain_id))
+                                       domain_id))
             _spin_until(executor, monitor, monitor.controller_is_up, 'the controller process',
                         stop)
             children.append(start_node('plant', scenario_file, overrides['plant'], domain_id))
@@ -220,7 +221,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 2
     print(file=sys.stderr)
     row = {'scenario': scenario.name, 'controller': str(scenario.controller['law']),
-           'gains': 'file', 'control_rate': scenario.control_rate, 'duration': result.simulated_time,
+           'gains': 'file', 'control_rate': scenario.control_rate,
+           'duration': result.simulated_time,
            **result.metrics}
     summary = (f"{'interrupted: ' if result.interrupted else ''}{result.simulated_time:g} s "
                f'simulated in {result.wall_time:.1f} s ({result.real_time_factor:.2f}x real time)')

@@ -7,11 +7,12 @@ A row named by a law alone (``adaptive_nn``) runs the scenario file's own contro
 preset and gains, exactly as ``sil`` runs the file; a row ``LAW:PRESET`` runs that law with that
 preset's gains over the file's other controller settings (column ``gains``: file or preset).
 
-Writes ``study.json`` (one row per scenario x controller, the metrics of docs/design.md §5 and
-the compensation metrics), ``study.csv``, ``traces.npz`` (each run's trace, for ``plot``) and PNG figures in the
-manner of the paper's Figs. 2-9. With ``--random-deadzones N`` it runs instead N seeded random
-dead-zones on the plants of Case 1 and Case 2, without figures or traces, and adds
-``summary.json``: per plant and controller, the worst and median of each compensator bar (README).
+Writes ``study.json`` (one row per scenario x controller, the metrics of docs/design.md §5 and the
+compensation metrics), ``study.csv``, ``traces.npz`` (each run's trace, for ``plot``) and PNG
+figures in the manner of the paper's Figs. 2-9. With ``--random-deadzones N`` it runs instead N
+seeded random dead-zones on the plants of Case 1 and Case 2, without figures or traces, and adds
+``summary.json``: per plant and controller, the worst and median of each compensator bar
+(docs/compensator.md, Results).
 """
 from __future__ import annotations
 
@@ -172,9 +173,9 @@ def write_outputs(rows: List[Dict[str, object]], traces: Dict[str, Dict[str, np.
     """study.json, study.csv and, if any, the traces ('SCENARIO/CONTROLLER' -> trace)."""
     out.mkdir(parents=True, exist_ok=True)
     if traces:
-        np.savez_compressed(out / STUDY_TRACES, **{f'{run}/{key}': trace[key].astype(np.float32)
-                                             for run, trace in traces.items()
-                                             for key in RUN_TRACE_KEYS})
+        np.savez_compressed(out / STUDY_TRACES, **{
+            f'{run}/{key}': trace[key].astype(np.float32)
+            for run, trace in traces.items() for key in RUN_TRACE_KEYS})
     (out / 'study.json').write_text(json.dumps(rows, indent=2) + '\n')
     with (out / 'study.csv').open('w', newline='') as f:
         writer = csv.DictWriter(f, fieldnames=ROW_KEYS)

@@ -28,7 +28,8 @@ def scenario(name: str) -> Scenario:
 
 
 def run_cache(scenarios: dict, duration: float) -> Callable:
-    """``get(name, controller='adaptive_nn:default', rate=None)``: an offline run of ``duration`` s, once."""
+    """``get(name, controller='adaptive_nn:default', rate=None)``: an offline run of
+    ``duration`` s, each computed once."""
     cache = {}
 
     def get(name: str, controller: str = 'adaptive_nn:default', rate: Optional[float] = None):
@@ -46,7 +47,8 @@ def rms_between(trace: dict, start: float, end: float) -> float:
     return float(np.sqrt(np.mean(e1[window] ** 2)))
 
 
-# ROS tests: every test its own domain and context, discovery on this host only (SPEC §8).
+# ROS tests: every test its own domain and context, discovery on this host only
+# (docs/design.md §8).
 # PM_TEST_DOMAINS=FIRST:COUNT chooses the domain ids, so that suites run side by side on one
 # host stay apart.
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')

@@ -69,8 +69,7 @@ def tx_bytes(host) -> int:
     return int(out)
 
 
-def test_plant_and_controller_on_two_hosts_track_exactly_as_on_one(hosts, domain_id,
-                                                                    tmp_path):
+def test_plant_and_controller_on_two_hosts_track_exactly_as_on_one(hosts, domain_id, tmp_path):
     a, b = hosts
     node = [sys.executable, '-m']
     params = ['--ros-args', '--params-file', str(CASE1)]

@@ -123,7 +123,8 @@ def test_with_dead_zone_adaptive_inverse_tracks_as_well_as_the_oracle_and_as_wit
 
 def test_without_dead_zone_adaptive_inverse_is_no_worse_than_nn_no_compensator(runs):
     inverse = runs('case1_no_deadzone', 'adaptive_inverse:inverse')
-    assert inverse['rms_e1_ss'] <= runs('case1_no_deadzone', 'nn_no_compensator:default')['rms_e1_ss']
+    without = runs('case1_no_deadzone', 'nn_no_compensator:default')
+    assert inverse['rms_e1_ss'] <= without['rms_e1_ss']
     assert inverse['tv_u_ss'] <= 5.0
 
 

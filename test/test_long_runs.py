@@ -44,8 +44,8 @@ def test_over_one_hour_every_weight_norm_and_zeta_stay_bounded_and_do_not_grow(h
 def test_over_one_hour_the_last_10_minutes_track_within_2x_of_minutes_1_to_10(hour_runs, name):
     """Measured: 1.21x (Case 1), 1.23x (Case 2), 1.87x (no dead-zone)."""
     result = hour_runs(name)
-    last, first = rms_between(result.trace, HOUR - 600.0, HOUR), rms_between(result.trace, 60.0,
-                                                                            600.0)
+    last = rms_between(result.trace, HOUR - 600.0, HOUR)
+    first = rms_between(result.trace, 60.0, 600.0)
     assert last <= 2 * first
 
 

@@ -72,7 +72,7 @@ def run_node(module, tmp_path, text, domain_id):
      ["'model'", 'normalized, physical']),
 ])
 def test_a_bad_value_is_refused_at_start_up_in_one_line(tmp_path, domain_id, module, text,
-                                                         words):
+                                                        words):
     done = run_node(module, tmp_path, text, domain_id)
     assert done.returncode == 2
     message = done.stderr.strip()

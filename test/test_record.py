@@ -208,9 +208,8 @@ def test_sil_record_writes_bag_figure_metrics_and_report_and_lists_them(run_fold
         assert text in report, text
     lines = printed.splitlines()
     assert lines[-6].endswith(f'Run folder {out}/:')
-    assert [line.split()[0] for line in lines[-5:]] == ['bag/bag.mcap', 'bag/metadata.yaml',
-                                                       'figures/run.png', 'metrics.json',
-                                                       'report.md']
+    assert [line.split()[0] for line in lines[-5:]] == [
+        'bag/bag.mcap', 'bag/metadata.yaml', 'figures/run.png', 'metrics.json', 'report.md']
 
 
 def test_sil_refuses_to_record_over_an_existing_bag(run_folder, capsys):
@@ -266,7 +265,8 @@ def test_plot_of_two_bags_overlays_one_line_per_run(mcap_run, sqlite_run, tmp_pa
 def test_plot_of_a_study_draws_its_traces_and_overlays_the_controllers(tmp_path, drawn):
     study_out, out = tmp_path / 'study', tmp_path / 'plots'
     assert study.main(['--duration', str(DURATION), '--scenario', 'case1_deadzone',
-                       '--controller', 'pd:default', '--controller', 'adaptive_nn:default', '--no-figures',
+                       '--controller', 'pd:default', '--controller', 'adaptive_nn:default',
+                       '--no-figures',
                        '--out', str(study_out)]) == 0
     assert plot.main([str(study_out), '--out', str(out), '--format', 'svg']) == 0
     assert {p.name for p in out.iterdir()} == {
@@ -298,7 +298,7 @@ def test_plot_refuses_a_bag_without_the_run_topics_in_one_line(tmp_path):
 # --- interruption -----------------------------------------------------------------------------
 
 def start(args, domain: int) -> subprocess.Popen:
-    """A command of this package in its own process group (SPEC §8: signal the group)."""
+    """A command of this package in its own process group (signal the group: design §8)."""
     return subprocess.Popen([sys.executable, '-m', *args], env={**os.environ,
                             'ROS_DOMAIN_ID': str(domain)}, start_new_session=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -23,7 +23,7 @@ test -f "$prefix/share/pm_joint_ros/config/case1_deadzone.yaml"
 set +u
 source "$ws/install/setup.bash"
 set -u
-export AMENT_PREFIX_PATH="$AMENT_PREFIX_PATH:$VIRTUAL_ENV"     # SPEC §8: keep the venv on it
+export AMENT_PREFIX_PATH="$AMENT_PREFIX_PATH:$VIRTUAL_ENV"     # docs/design.md §8: keep the venv on it
 export ROS_DOMAIN_ID=77
 log="$ws/plant.log"
 status=0

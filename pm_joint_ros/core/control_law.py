@@ -1,4 +1,4 @@
-"""The adaptive NN control law of Sec. III and its baselines (SPEC §4).
+"""The adaptive NN control law of Sec. III and its baselines (docs/design.md §4).
 
     r    = k e1 + e2                                        (7)
     Y_d  = -theta_d'' + k (y2 - theta_d')                   (8)
@@ -94,7 +94,7 @@ class Gains:
 
 
 PRESETS: Dict[str, Gains] = {
-    # Sec. IV exactly, negative leakages included: not stable at 1 kHz (SPEC §4).
+    # Sec. IV exactly, negative leakages included: not stable at 1 kHz (docs/design.md §4).
     'paper': Gains(alpha=0.01, leak_vb=-0.005, leak_wb=-0.005),
     # alpha = 0.1 and positive leakages: stable and smooth from 500 Hz up.
     'default': Gains(),
@@ -276,7 +276,9 @@ class AdaptiveController:
 
 
 class OracleInverse:
-    """``nn_no_compensator`` followed by the exact inverse of the true dead-zone (SPEC §4).
+    """``nn_no_compensator`` followed by the exact inverse of the true dead-zone.
+
+    docs/design.md §4.5.
 
     An upper bound on what any compensator can give, not a competitor: it reads the
     plant's secret.

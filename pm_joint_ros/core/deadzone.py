@@ -1,4 +1,4 @@
-"""The actuator: input limit (valve saturation) followed by a nonsymmetric dead-zone (Sec. II-A)."""
+"""The actuator: input limit (valve saturation), then a nonsymmetric dead-zone (Sec. II-A)."""
 from __future__ import annotations
 
 import math
@@ -35,7 +35,7 @@ class DeadZone:
         return 0.0
 
     def inverse(self, v: float) -> float:
-        """The input that produces output v (the oracle's exact inverse, SPEC §4)."""
+        """The input that produces output v (the oracle's exact inverse, docs/design.md §4)."""
         if v > 0.0:
             return self.upper + v / self.slope_upper
         if v < 0.0:

@@ -1,9 +1,9 @@
-"""Adaptive inverse of an unknown nonsymmetric dead-zone (after Tao and Kokotovic), smoothed near 0.
+"""Adaptive inverse of an unknown nonsymmetric dead-zone (after Tao and Kokotovic), smooth at 0.
 
-The dead-zone of Sec. II-A with slopes (SPEC §2), ``D(u) = m_r (u - b_r)`` for ``u >= b_r``
-(``b_r = b2``), ``m_l (u - b_l)`` for ``u <= b_l`` (``b_l = b1``), 0 in between, has the inverse
-``u = b_r + q_r v`` for ``v > 0`` and ``u = b_l + q_l v`` for ``v < 0``, with ``q = 1/m``. That
-inverse is linear in its parameters ``phi* = [b_r, q_r, b_l, q_l]``. The controller never sees
+The dead-zone of Sec. II-A with slopes (docs/design.md §2), ``D(u) = m_r (u - b_r)`` for ``u >=
+b_r`` (``b_r = b2``), ``m_l (u - b_l)`` for ``u <= b_l`` (``b_l = b1``), 0 in between, has the
+inverse ``u = b_r + q_r v`` for ``v > 0`` and ``u = b_l + q_l v`` for ``v < 0``, with ``q = 1/m``.
+That inverse is linear in its parameters ``phi* = [b_r, q_r, b_l, q_l]``. The controller never sees
 ``phi*``: it keeps an estimate ``phi`` and sends ``u = phi^T psi(v)`` with the regressor
 
     psi(v) = [s, s v, 1 - s, (1 - s) v],   s = (1 + tanh(v_f / epsilon)) / 2

@@ -1,4 +1,4 @@
-"""Run metrics of SPEC §5, with the same keys wherever metrics are written."""
+"""Run metrics of docs/design.md §5, with the same keys wherever metrics are written."""
 from __future__ import annotations
 
 import math

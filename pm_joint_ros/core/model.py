@@ -106,7 +106,8 @@ class MusclePair:
 
         F1 - F2 = k0 u0 (f(eps1) - f(eps2)) + k0 kv V (f(eps1) + f(eps2)), with
         f(eps1) - f(eps2) = 2 R theta / l0 (2 kf1 eps0 + kf2) exactly and
-        f(eps1) + f(eps2) = 2 f(eps0) + O(theta^2); T = R (F1 - F2), theta'' = (T - Kd theta') / Ic.
+        f(eps1) + f(eps2) = 2 f(eps0) + O(theta^2); T = R (F1 - F2),
+        theta'' = (T - Kd theta') / Ic.
         """
         b0 = 2 * self.k0 * self.kv * self.radius * self.force_factor(self.eps0) / self.inertia
         d1 = (2 * self.k0 * self.u0 * self.radius**2 * (2 * self.kf1 * self.eps0 + self.kf2)

@@ -7,7 +7,7 @@ import numpy as np
 
 
 def sigmoid(z: np.ndarray, out: Optional[np.ndarray] = None) -> np.ndarray:
-    """sigma(z) = 1 / (1 + e^-z), the reading of III-B used everywhere (SPEC §4).
+    """sigma(z) = 1 / (1 + e^-z), the reading of III-B used everywhere (docs/design.md §4).
 
     With ``out`` (which may be ``z`` itself) it is computed in place, without temporaries: the
     control step calls it twice per period.

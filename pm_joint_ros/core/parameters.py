@@ -22,6 +22,7 @@ from .parameter_fields import (ParameterError, ParameterSpec, Value, build, chec
 from .reference import Reference, ReferenceParameters
 from .simulation import PlantSetup
 
+
 def control_rate() -> float:
     """The control rate, a parameter of both nodes (a scenario file gives it under ``/**``)."""
     return parameter(1000.0, 'Control rate: the controller samples the state and holds its '

@@ -99,8 +99,9 @@ def simulate(setup: PlantSetup, controller: Controller, reference: Reference,
             state = advance(setup.plant, state, v, t, dt, setup.integration_step)
     trace = {key: values[:done] for key, values in trace.items()}
     norms = controller.norms()
-    if diverged_at is None and any(n is not None and not (math.isfinite(n) and n < divergence_limit)
-                                   for n in norms.values()):
+    if diverged_at is None and any(
+            n is not None and not (math.isfinite(n) and n < divergence_limit)
+            for n in norms.values()):
         diverged_at = control_instant(done, period)
     metrics = compute_metrics(trace['t'], trace['e1'], trace['u'], trace['v'],
                               norms if diverged_at is None else None, diverged_at)

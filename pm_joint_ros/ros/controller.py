@@ -28,7 +28,7 @@ from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
 
 from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_controller,
-                              build_controller_options, build_gains, build_reference)
+                               build_controller_options, build_gains, build_reference)
 from ..core.safeguard import SafeguardedController
 from ..core.simulation import period_ns
 from .node_main import run_node

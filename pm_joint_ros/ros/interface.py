@@ -1,4 +1,4 @@
-"""Names and message helpers of the public ROS interface (SPEC §7), shared by every node."""
+"""Names and message helpers of the public ROS interface (docs/design.md §7), for every node."""
 from __future__ import annotations
 
 import math
@@ -58,7 +58,7 @@ def read_joint(msg: JointState) -> Tuple[Optional[Tuple[float, float, float]], s
 
 
 def labelled_array(labels: Sequence[str], values: Sequence[float]) -> Float64MultiArray:
-    """A Float64MultiArray whose layout dims name each entry (SPEC §7, controller_state)."""
+    """A Float64MultiArray whose layout dims name each entry (controller_state, design §7)."""
     msg = Float64MultiArray()
     msg.layout.dim = [MultiArrayDimension(label=label, size=1, stride=1) for label in labels]
     msg.data = [float(v) for v in values]

@@ -24,7 +24,7 @@ from std_msgs.msg import Float64
 from ..core.model import advance
 from ..core.model import PhysicalPlant
 from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_plant,
-                              build_plant_options)
+                               build_plant_options)
 from ..core.simulation import period_ns
 from .interface import (ACTUATOR_OUTPUT, CLOCK, DIAGNOSTICS, DIAGNOSTICS_PERIOD, JOINT_STATES,
                         LATEST_QOS, STREAM_QOS, VOLTAGE_COMMAND, diagnostics, joint_state)
@@ -176,7 +176,6 @@ class PlantNode(Node):
         self.state_pub.publish(joint_state(self.get_clock().now().to_msg(), self.state[0],
                                            self.state[1],
                                            self.setup.plant.drive(self.state[0], self.output)))
-
 
     def publish_diagnostics(self) -> None:
         problem = 'no voltage_command: applying 0 V' if self.timed_out else ''

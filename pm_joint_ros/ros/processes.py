@@ -12,7 +12,7 @@ import subprocess
 import sys
 import threading
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, Optional, Sequence
 
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
@@ -80,7 +80,7 @@ def check_children(children: Sequence[subprocess.Popen]) -> None:
 
 
 def stop_children(children: Sequence[subprocess.Popen]) -> None:
-    """SIGINT to each child's process group (SPEC §8), then SIGKILL if it lingers."""
+    """SIGINT to each child's process group (docs/design.md §8), then SIGKILL if it lingers."""
     for child in children:
         if child.poll() is None:
             os.killpg(child.pid, signal.SIGINT)

@@ -5,8 +5,8 @@
 
 Subscribes raw (the CDR bytes as they came over the wire, not re-serialized) and stamps each
 message with its receive time on the node's clock (simulated time under ``use_sim_time``).
-By default it records the topics of SPEC §7 and ``diagnostics`` (the nodes' counters of refused
-input, timeouts and resets), all subscribed at once; any other name once it appears in the
+By default it records the topics of docs/design.md §7 and ``diagnostics`` (the nodes' counters of
+refused input, timeouts and resets), all subscribed at once; any other name once it appears in the
 graph. The bag is flushed every ``flush_period`` s of wall time, so a killed recorder loses at
 most that much, and closed (summary and metadata.yaml) on Ctrl-C, SIGTERM or when the node is
 destroyed.

@@ -1,4 +1,4 @@
-"""The run's topics (SPEC §7) as messages to RunSamples: one code path, live and from a bag.
+"""The run's topics (docs/design.md §7) to RunSamples: one code path, live and from a bag.
 
 The SIL monitor feeds this collector from its subscriptions, the bag reader from the messages
 it deserializes, so metrics computed from a recording are the same code as the live ones.
@@ -17,7 +17,7 @@ from ..core.run_samples import RunSamples
 from .interface import (ACTUATOR_OUTPUT, CLOCK, CONTROLLER_STATE, JOINT_STATES, REFERENCE,
                         VOLTAGE_COMMAND, read_joint)
 
-# Every topic of SPEC §7 with its message type: what the recorder records by default.
+# Every topic of docs/design.md §7 with its message type: what the recorder records by default.
 RUN_TOPIC_TYPES: Dict[str, Type] = {
     JOINT_STATES: JointState, VOLTAGE_COMMAND: Float64, ACTUATOR_OUTPUT: Float64,
     REFERENCE: JointState, CONTROLLER_STATE: Float64MultiArray, CLOCK: Clock,
