@@ -1,3 +1,17 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Benchmarks: what a control step, a simulated second and a SIL second cost. Not a test.
 
     bench [--quick] [--out DIR] [--section NAME ...]
@@ -86,8 +100,10 @@ def machine() -> Dict[str, object]:
 
 
 def closed_loop_inputs(scenario: Scenario, seconds: float):
-    """A real closed-loop run, as inputs for step timings: the controller as it ended, the
-    result (trace) and the reference at every control instant."""
+    """A real closed-loop run, as inputs for step timings.
+
+    The controller as it ended, the result (trace) and the reference at every control instant.
+    """
     controller = build_controller(scenario.controller)
     reference = build_reference(scenario.controller)
     result = simulate(build_plant(scenario.plant), controller, reference, scenario.control_rate,
@@ -215,8 +231,10 @@ def plant_advance_us(scenario: Scenario, steps: int) -> float:
 
 # SIL ---------------------------------------------------------------------------------------
 def lockstep_in_process(scenario: Scenario, seconds: float, executor_kind: str) -> float:
-    """Real-time factor of plant and controller in this process, lockstep, no monitor, on
-    ``EXECUTORS[executor_kind]`` of the entry script."""
+    """Real-time factor of plant and controller in this process, lockstep, no monitor.
+
+    The nodes spin on ``EXECUTORS[executor_kind]`` of the entry script.
+    """
     context = Context()
     rclpy.init(args=['--ros-args', '--params-file', str(scenario.path)], context=context,
                domain_id=_bench_domain())

@@ -1,3 +1,17 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Entry script: a whole SIL run of a scenario, plant and controller over real ROS 2 topics.
 
     sil SCENARIO.yaml [--duration SECONDS] [--out DIR] [--processes] [--time-mode sim|wall]
@@ -63,8 +77,9 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
             progress: Optional[Callable[[float, float], None]] = None,
             bag: Optional[Path] = None, storage: str = 'mcap',
             executor_kind: str = 'single') -> SilResult:
-    """One whole run; returns what the monitor saw. SIGINT (Ctrl-C) or SIGTERM ends it with the
-    results so far.
+    """One whole run; returns what the monitor saw.
+
+    SIGINT (Ctrl-C) or SIGTERM ends it with the results so far.
 
     With ``bag``, a recorder writes the run there (``storage`` mcap or sqlite3); the plant
     then waits for it as a third listener before the first step, so the bag holds every message.

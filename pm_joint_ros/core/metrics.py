@@ -1,3 +1,17 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Run metrics of docs/design.md §5, with the same keys wherever metrics are written."""
 from __future__ import annotations
 
@@ -68,7 +82,7 @@ START_UP = 1.0   # s: |u| is checked against the input limit after the start-up 
 
 def compensation_metrics(t: Sequence[float], u: Sequence[float], v: Sequence[float],
                          u_dl: Sequence[float]) -> Dict[str, Optional[float]]:
-    """Is the compensator doing the work?
+    """Whether the compensator does the work.
 
     ``corr_udl_eta``: correlation over t >= 5 s of the compensation term ``u_dl`` of (10) with
     the actuator's effect ``eta = v - u`` (``D(u) - u`` of (9) when there is no input limit);

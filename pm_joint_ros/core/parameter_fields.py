@@ -1,3 +1,17 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Parameters declared once, as dataclass fields: default, unit, range, description, run-time.
 
 A class of the core marks each field that a user may set with :func:`parameter`. Everything else
@@ -81,8 +95,11 @@ def parameter(default: Value, description: str, *, unit: str = '',
               low: Optional[float] = None, high: Optional[float] = None,
               choices: Tuple[str, ...] = (), dynamic: bool = False, from_preset: bool = False,
               name: Optional[str] = None) -> Any:
-    """A dataclass field that is a user parameter (``name``: its parameter name if not the
-    field's own, for a field whose class gives the context, e.g. ``DeadZone.lower``)."""
+    """A dataclass field that is a user parameter.
+
+    ``name``: its parameter name if not the field's own, for a field whose class gives the
+    context (``DeadZone.lower`` is ``deadzone_lower``).
+    """
     spec = dict(default=default, description=description, unit=unit, low=low, high=high,
                 choices=tuple(choices), dynamic=dynamic, from_preset=from_preset, name=name)
     if isinstance(default, list):

@@ -1,3 +1,17 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Figures in the manner of the paper's Figs. 2-9, from traces of one or more runs."""
 from __future__ import annotations
 
@@ -103,6 +117,5 @@ def _save(fig: plt.Figure, path: Path) -> Path:
 
 
 def file_stem(text: str) -> str:
-    """``text`` as a file name: each run of other characters than letters, digits, ``-._`` is
-    one ``_``."""
+    """``text`` as a file name: each run of characters but letters, digits, ``-._`` one ``_``."""
     return re.sub(r'[^A-Za-z0-9._-]+', '_', text).strip('_') or 'run'

@@ -1,3 +1,17 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The monitor of a run: a node that listens to every topic of the run and keeps it as samples."""
 from __future__ import annotations
 
@@ -8,8 +22,10 @@ from .run_topics import RunCollector
 
 
 class SilMonitor(Node):
-    """Listens to every topic of the run and keeps it as RunSamples, with counts per topic
-    (``lockstep``: a run in simulated time, where an instant is complete with its output)."""
+    """Listens to every topic of the run and keeps it as RunSamples, with counts per topic.
+
+    ``lockstep``: a run in simulated time, where an instant is complete with its output.
+    """
 
     def __init__(self, lockstep: bool = False, **kwargs) -> None:
         super().__init__('sil_monitor', **kwargs)

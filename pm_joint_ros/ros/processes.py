@@ -1,3 +1,17 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Running nodes for a whole run: the executors, the nodes as processes, and stopping on a signal.
 
 What the entry script and the benchmarks share: how a node is started as its own process (as a
@@ -34,8 +48,10 @@ EXECUTORS = {'single': SingleThreadedExecutor, 'events': EventsExecutor}
 
 
 class StopRequest:
-    """SIGINT and SIGTERM ask the run to stop between two spins, not inside a callback (where an
-    exception could cut a bag write in half); a second signal interrupts at once."""
+    """SIGINT and SIGTERM ask the run to stop between two spins, not inside a callback.
+
+    In a callback an exception could cut a bag write in half. A second signal interrupts at once.
+    """
 
     SIGNALS = (signal.SIGINT, signal.SIGTERM)
 

@@ -1,15 +1,27 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Long runs with the `default` preset: the weights stay bounded and tracking does not decay.
 
-One hour of simulated time through the offline simulation (the nodes' step functions), and five
-minutes through the nodes in lockstep. Marked slow: `tools/run_tests.sh -m slow` runs them
-(CI does); the default run leaves them out.
+One hour of simulated time through the offline simulation (the nodes' step functions; five
+minutes through the nodes in lockstep: ``test/ros/test_long_lockstep.py``). Marked slow:
+`tools/run_tests.sh -m slow` runs them (CI does); the default run leaves them out.
 """
 import numpy as np
 import pytest
 
-from pm_joint_ros.sil import run_sil
-
-from conftest import CONFIG, new_domain_id, rms_between, run_cache
+from scenario_runs import rms_between, run_cache
 
 pytestmark = pytest.mark.slow
 
@@ -47,12 +59,3 @@ def test_over_one_hour_the_last_10_minutes_track_within_2x_of_minutes_1_to_10(ho
     last = rms_between(result.trace, HOUR - 600.0, HOUR)
     first = rms_between(result.trace, 60.0, 600.0)
     assert last <= 2 * first
-
-
-def test_five_minutes_of_lockstep_through_the_nodes_do_not_decay():
-    """The last minute tracks within 2x of seconds 5-60 (measured 1.72x), every instant in."""
-    result = run_sil(CONFIG / 'case1_deadzone.yaml', 300.0, domain_id=new_domain_id(),
-                     executor_kind='events')        # 3x faster; equal to the single-threaded
-    trace = result.samples.trace()
-    assert trace['t'].size == 300_000 and np.isfinite(trace['e1']).all()
-    assert rms_between(trace, 240.0, 300.0) <= 2 * rms_between(trace, 5.0, 60.0)

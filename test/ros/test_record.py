@@ -1,3 +1,17 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Recording, plotting and the run folder, over real rclpy and DDS.
 
 Bags are read back with readers independent of the writer (rosbags): MCAP with the ``mcap``
@@ -35,7 +49,8 @@ from pm_joint_ros.core.run_samples import RunSamples
 from pm_joint_ros.ros.interface import STREAM_QOS
 from pm_joint_ros.sil import run_sil
 
-from conftest import CONFIG, new_domain_id, ros_context, scenario, spin_until
+from ros_harness import new_domain_id, ros_context, spin_until
+from scenario_runs import CONFIG, scenario
 
 CASE1 = CONFIG / 'case1_deadzone.yaml'
 RUN_TOPICS = {'/joint_states': 'sensor_msgs/msg/JointState',
@@ -48,8 +63,10 @@ RECORDED = {**RUN_TOPICS, '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
 
 
 def assert_recorded(topics: dict) -> None:
-    """Every run topic with its type, and besides them only the nodes' diagnostics (which a
-    run shorter than their 1 s period of wall time may not have published yet)."""
+    """Every run topic with its type, and besides them only the nodes' diagnostics.
+
+    A run shorter than their 1 s period of wall time may not have published diagnostics yet.
+    """
     assert RUN_TOPICS.items() <= topics.items() <= RECORDED.items()
 
 

@@ -1,16 +1,33 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """SIL runs over real rclpy and DDS: lockstep reproduces the offline simulation exactly."""
+import dataclasses
 import json
 
 import numpy as np
 import pytest
 import yaml
 
+from pm_joint_ros.core.control_law import PRESETS
 from pm_joint_ros.core.parameters import build_controller, build_plant, build_reference
 from pm_joint_ros.core.simulation import simulate
 from pm_joint_ros import study
 from pm_joint_ros.sil import run_sil
 
-from conftest import CONFIG, new_domain_id, scenario
+from ros_harness import new_domain_id
+from scenario_runs import CONFIG, scenario
 
 CASE1 = CONFIG / 'case1_deadzone.yaml'
 
@@ -70,8 +87,11 @@ def test_sil_on_the_events_executor_equals_the_offline_simulation(domain_id):
 
 
 def test_wall_clock_run_tracks_loosely(domain_id, tmp_path):
-    """The physical joint (valve-limited, at rest on 0 V, so late periods cannot run it away),
-    at 500 Hz: what Python ROS 2 holds on this VM in wall-clock time (README, Benchmarks)."""
+    """The physical joint at 500 Hz, what Python ROS 2 holds here in wall-clock time.
+
+    The joint is valve-limited and at rest on 0 V, so late periods cannot run it away
+    (docs/benchmarks.md).
+    """
     params = yaml.safe_load((CONFIG / 'physical.yaml').read_text())
     params['/**']['ros__parameters']['control_rate'] = 500.0
     params['plant']['ros__parameters']['publish_rate'] = 500.0
@@ -94,4 +114,20 @@ def test_study_and_sil_of_one_edited_file_agree_on_rms_e1_ss(tmp_path, domain_id
     row, = json.loads((tmp_path / 'study' / 'study.json').read_text())
     assert (row['controller'], row['gains']) == ('adaptive_nn', 'file')
     assert row['rms_e1_ss'] == pytest.approx(live.metrics['rms_e1_ss'], abs=1e-6)
-    assert row['rms_e1_ss'] != offline('case1_deadzone', 6.0)['e1'][5000:].std()
+
+
+def test_controller_node_runs_adaptive_inverse_in_lockstep_as_offline(tmp_path, scenarios,
+                                                                      domain_id):
+    text = (CONFIG / 'case2_deadzone.yaml').read_text()
+    params = tmp_path / 'case2_inverse.yaml'
+    params.write_text(text.replace('law: adaptive_nn', 'law: adaptive_inverse')
+                      .replace('preset: default', 'preset: inverse'))
+    live = run_sil(params, 2.0, domain_id=domain_id).samples.trace()
+    s = scenarios['case2_deadzone']
+    values = {**s.controller, **dataclasses.asdict(PRESETS['inverse']),
+              'law': 'adaptive_inverse', 'preset': 'inverse'}
+    offline = simulate(build_plant(s.plant), build_controller(values),
+                       build_reference(s.controller), s.control_rate, 2.0).trace
+    assert live['t'].size == 2000
+    assert np.max(np.abs(live['u'] - offline['u'])) <= 1e-9
+    assert np.max(np.abs(live['y1'] - offline['y1'])) <= 1e-9

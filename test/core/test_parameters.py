@@ -1,3 +1,17 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Scenario files: one source of truth for every parameter, checked with a readable reason."""
 import math
 import re
@@ -13,7 +27,7 @@ from pm_joint_ros.core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETER
                                           parameters_markdown)
 from pm_joint_ros.core.scenarios import load_scenario
 
-from conftest import CONFIG
+from scenario_runs import CONFIG
 
 
 def test_config_holds_the_papers_three_cases_and_the_physical_joint(scenarios):

@@ -1,3 +1,17 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Plant and controller on two hosts: two network namespaces joined by a veth pair.
 
 Each test host holds one link-local address (169.254.X.1 and .2) and nothing else but its own
@@ -16,7 +30,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import CONFIG, scenario
+from scenario_runs import CONFIG, scenario
 from test_sil import offline
 
 HERE = Path(__file__).resolve().parent

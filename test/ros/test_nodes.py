@@ -1,3 +1,17 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The plant and controller nodes: parameters, run-time changes, reset, commands by hand."""
 import subprocess
 import sys
@@ -14,7 +28,8 @@ from pm_joint_ros.core.parameters import CONTROLLER_PARAMETERS, PLANT_PARAMETERS
 from pm_joint_ros.ros.interface import CONTROLLER_STATE_LABELS
 from pm_joint_ros.ros.plant import PlantNode
 
-from conftest import CONFIG, ros_context, scenario, spin_until
+from ros_harness import ros_context, spin_until
+from scenario_runs import CONFIG, scenario
 
 CASE1 = CONFIG / 'case1_deadzone.yaml'
 

@@ -1,4 +1,18 @@
-"""Issue 7: the adaptive dead-zone inverse (law adaptive_inverse, preset inverse) compensates.
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The adaptive dead-zone inverse (law adaptive_inverse, preset inverse) compensates.
 
 Closed-loop bars at 1 kHz over 20 s, steady state t >= 5 s: rms_e1_ss <= 1e-4 rad on the paper's
 two dead-zone scenarios, tv_u_ss <= 5 V/s, corr(u_dl, eta) >= 0.9, |u| <= 12 V after 1 s (the
@@ -9,7 +23,6 @@ nn_no_compensator; the first 3 random dead-zones of the study's seed 1 on both p
 import dataclasses
 import math
 
-import numpy as np
 import pytest
 
 from pm_joint_ros import study
@@ -17,12 +30,9 @@ from pm_joint_ros.core.control_law import PRESETS, AdaptiveController, Law
 from pm_joint_ros.core.deadzone import DeadZone
 from pm_joint_ros.core.deadzone_inverse import (AdaptiveDeadZoneInverse, InverseBounds,
                                                 InverseGains)
-from pm_joint_ros.core.parameters import build_controller, build_plant, build_reference
 from pm_joint_ros.core.reference import ReferenceSample
-from pm_joint_ros.core.simulation import simulate
-from pm_joint_ros.sil import run_sil
 
-from conftest import CONFIG, new_domain_id, run_cache
+from scenario_runs import run_cache
 
 TAU = 0.02
 GAINS = InverseGains(rate_breakpoint=1000.0, rate_slope=1.0, smoothing=0.05, branch_filter=TAU,
@@ -143,19 +153,3 @@ def test_random_dead_zones_are_seeded_and_within_the_study_ranges():
             assert low <= s.plant[key] <= high
     assert RANDOM[0].plant['deadzone_lower'] == RANDOM[20].plant['deadzone_lower']
     assert (RANDOM[0].plant['b0'], RANDOM[20].plant['b0']) == (2.0, 3.0)
-
-
-def test_controller_node_runs_adaptive_inverse_in_lockstep_as_offline(tmp_path, scenarios):
-    text = (CONFIG / 'case2_deadzone.yaml').read_text()
-    params = tmp_path / 'case2_inverse.yaml'
-    params.write_text(text.replace('law: adaptive_nn', 'law: adaptive_inverse')
-                      .replace('preset: default', 'preset: inverse'))
-    live = run_sil(params, 2.0, domain_id=new_domain_id()).samples.trace()
-    s = scenarios['case2_deadzone']
-    values = {**s.controller, **dataclasses.asdict(PRESETS['inverse']),
-              'law': 'adaptive_inverse', 'preset': 'inverse'}
-    offline = simulate(build_plant(s.plant), build_controller(values),
-                       build_reference(s.controller), s.control_rate, 2.0).trace
-    assert live['t'].size == 2000
-    assert np.max(np.abs(live['u'] - offline['u'])) <= 1e-9
-    assert np.max(np.abs(live['y1'] - offline['y1'])) <= 1e-9

@@ -1,9 +1,23 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The offline study command, end to end on a short duration."""
 import json
 
 from pm_joint_ros import study
 
-from conftest import CONFIG
+from scenario_runs import CONFIG
 
 
 def test_study_writes_one_row_per_scenario_and_controller(tmp_path, capsys):

@@ -1,3 +1,17 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Node processes die and come back in a wall-clock run: the others keep working.
 
 These runs use the physical joint (config/physical.yaml): like a real antagonistic pair it rests
@@ -27,7 +41,8 @@ from std_msgs.msg import Float64
 from pm_joint_ros.ros.interface import counters_of
 from pm_joint_ros.ros.monitor import SilMonitor
 
-from conftest import CONFIG, ros_context, spin_until
+from ros_harness import ros_context, spin_until
+from scenario_runs import CONFIG
 
 SCENARIO = CONFIG / 'physical.yaml'
 RATE = 500.0        # Hz: control and state publish rate, a lighter load than 1 kHz on 2 cores
@@ -64,7 +79,7 @@ def recorded(bag):
 
 
 def stamps(messages):
-    """Header stamps (ns): when the plant published, whenever the recorder got to them."""
+    """Header stamps in ns: when the plant published, whenever the recorder got them."""
     return np.array([Time.from_msg(msg.header.stamp).nanoseconds for _, msg in messages])
 
 
@@ -104,8 +119,11 @@ class Watcher(SilMonitor):
         return self.counters.get(node, {}).get(key, 0)
 
     def states_after(self, t_ns, count):
-        """Whether ``count`` states stamped after ``t_ns`` are in: the newest ones, since a
-        plant's states come in stamp order (cheap, as this is checked after every callback)."""
+        """Whether ``count`` states stamped after ``t_ns`` are in.
+
+        Only the newest are looked at, since a plant's states come in stamp order (cheap, as
+        this is checked after every callback).
+        """
         newest = list(itertools.islice(reversed(self.samples.states), count))
         return len(newest) == count and min(newest) > t_ns
 
@@ -133,8 +151,11 @@ class Watcher(SilMonitor):
 
 @pytest.fixture
 def watched(domain_id, tmp_path):
-    """The watcher, its executor, the children to kill at the end, and ``close_bag()``: Ctrl-C
-    to the recorder beside them, which must end cleanly, then its bag's messages."""
+    """The watcher, its executor, the children to kill at the end, and ``close_bag()``.
+
+    ``close_bag()`` sends Ctrl-C to the recorder beside them, which must end cleanly, and returns
+    its bag's messages.
+    """
     bag = tmp_path / 'bag'
     recorder = start('record', domain_id, f'output:={bag}')
     children = [recorder]
@@ -156,8 +177,10 @@ def watched(domain_id, tmp_path):
 
 
 def kill_and_see_it_timed_out(watcher, executor, child, node, counter):
-    """Kill ``child``; wait until ``node`` counts one more ``counter``. Returns the count
-    before and the wall time (ns) of the kill."""
+    """Kill ``child``; wait until ``node`` counts one more ``counter``.
+
+    Returns the count before and the wall time (ns) of the kill.
+    """
     timeouts = watcher.counter(node, counter)
     killed = time.time_ns()
     kill(child)
@@ -166,8 +189,10 @@ def kill_and_see_it_timed_out(watcher, executor, child, node, counter):
 
 
 def judge_the_restarted_run(watcher, executor):
-    """Once the restarted node commands, it must track on its own instants; then a few seconds
-    more (1000 commands) for the recorder before its bag is closed."""
+    """Once the restarted node commands, it must track on its own instants.
+
+    Then a few seconds more (1000 commands) for the recorder before its bag is closed.
+    """
     commands = len(watcher.samples.commands)
     assert spin_until(executor, lambda: len(watcher.samples.commands) > commands + 100)
     for kept in (watcher.samples.references, watcher.samples.commands, watcher.samples.outputs):

@@ -1,3 +1,17 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The plant of Sec. II: the physical PM pair agrees with its normalized linearization."""
 import math
 
@@ -7,7 +21,7 @@ from pm_joint_ros.core.model import (Disturbance, MusclePair, NormalizedPlant, P
                                      advance, rk4_step, substeps)
 from pm_joint_ros.core.parameters import build_muscles
 
-from conftest import scenario
+from scenario_runs import scenario
 
 NO_DISTURBANCE = Disturbance(amplitude=0.0)
 

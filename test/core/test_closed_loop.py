@@ -1,10 +1,24 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Closed loop, offline: the acceptance bars of the foundation (1 kHz, 20 s unless stated)."""
 import numpy as np
 import pytest
 
 from pm_joint_ros.core.metrics import METRIC_KEYS
 
-from conftest import rms_between, run_cache
+from scenario_runs import rms_between, run_cache
 
 DEADZONE_SCENARIOS = ['case1_deadzone', 'case2_deadzone']
 

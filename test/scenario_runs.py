@@ -1,0 +1,55 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Helpers every part of the suite shares, without ROS: the scenario files and offline runs."""
+from pathlib import Path
+from typing import Callable, Optional
+
+import numpy as np
+
+from pm_joint_ros.core.scenarios import Scenario, load_scenario
+from pm_joint_ros.study import run
+
+CONFIG = Path(__file__).resolve().parent.parent / 'config'
+
+
+def load_every_scenario() -> dict:
+    """Every scenario file of config/, by stem."""
+    return {path.stem: load_scenario(path) for path in sorted(CONFIG.glob('*.yaml'))}
+
+
+def scenario(name: str) -> Scenario:
+    return load_scenario(CONFIG / f'{name}.yaml')
+
+
+def run_cache(scenarios: dict, duration: float) -> Callable:
+    """``get(name, controller='adaptive_nn:default', rate=None)``: an offline run, cached.
+
+    Each run of ``duration`` s is computed once.
+    """
+    cache = {}
+
+    def get(name: str, controller: str = 'adaptive_nn:default', rate: Optional[float] = None):
+        key = (name, controller, rate)
+        if key not in cache:
+            cache[key] = run(scenarios[name], controller, duration, rate)
+        return cache[key]
+    return get
+
+
+def rms_between(trace: dict, start: float, end: float) -> float:
+    """RMS of e1 over start <= t < end of a run's trace."""
+    t, e1 = trace['t'], trace['e1']
+    window = (t >= start) & (t < end)
+    return float(np.sqrt(np.mean(e1[window] ** 2)))
