@@ -301,8 +301,10 @@ def lockstep_two_processes(scenario: Scenario, seconds: float) -> float:
     """Real-time factor with plant and controller as processes; this one listens to /clock."""
     overrides = node_overrides('sim', 0.0, subscribers=1)
     listener = _Listener(Clock, '/clock', LATEST_QOS)
-    children = [start_node('controller', scenario.path, overrides['controller'], _bench_domain())]
+    children = []
     try:
+        children.append(start_node('controller', scenario.path, overrides['controller'],
+                                   _bench_domain()))
         children.append(start_node('plant', scenario.path, overrides['plant'], _bench_domain()))
         if not listener.spin_until(lambda: listener.last is not None, STARTUP):
             raise RuntimeError('the plant process published no /clock')
@@ -350,17 +352,18 @@ def wall_run(scenario: Scenario, rate: float, seconds: float) -> Dict[str, float
     """Two processes in wall-clock time; command arrival times at a listener in this one."""
     rate_override = [Parameter('control_rate', value=rate)]
     listener = _Listener(Float64, VOLTAGE_COMMAND, STREAM_QOS)
-    children = [start_node('plant', scenario.path, rate_override, _bench_domain()),
-                start_node('controller', scenario.path, rate_override, _bench_domain())]
+    children = []
     try:
+        children += [start_node('plant', scenario.path, rate_override, _bench_domain()),
+                     start_node('controller', scenario.path, rate_override, _bench_domain())]
         if not listener.spin_until(lambda: len(listener.arrivals) > 0, STARTUP):
             raise RuntimeError('the controller process published no voltage_command')
         first = listener.arrivals[-1]
         listener.spin_until(lambda: listener.arrivals[-1] - first >= seconds, seconds + STARTUP)
     finally:
         stop_children(children)
+        listener.close()
     arrivals = np.array([t for t in listener.arrivals if t >= first])
-    listener.close()
     intervals = np.diff(arrivals)
     error = np.abs(intervals - 1.0 / rate) * 1e3
     return {'control_rate': rate, 'achieved_rate': float(intervals.size / intervals.sum()),

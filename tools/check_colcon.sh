@@ -58,7 +58,7 @@ from ament_index_python.packages import get_package_prefix, get_package_share_di
 assert get_package_prefix('pm_joint_ros') == sys.argv[1] + '/install/pm_joint_ros'
 print('colcon: pm_joint_ros registered at', get_package_share_directory('pm_joint_ros'))
 PY
-(cd "$ws" && "$prefix/lib/pm_joint_ros/study" --scenario case1_deadzone --controller pd \
+(cd "$ws" && "$prefix/lib/pm_joint_ros/study" --scenario case1_deadzone --controller pd:default \
     --duration 0.1 --no-figures --out "$ws/study" > /dev/null)   # finds config/ via the index
 test -f "$ws/study/study.json"
 echo "colcon build: layout and installed plant OK"

@@ -22,7 +22,7 @@ python="${PYTHON:-python3}"
 if [ ! -x .venv/bin/python ]; then
     "$python" -m venv .venv
 fi
-stamp=".venv/.installed-$(cat requirements*.txt setup.py | sha256sum | cut -c1-16)"
+stamp=".venv/.installed-$( (echo "$requirements"; cat requirements*.txt setup.py) | sha256sum | cut -c1-16)"
 if [ ! -e "$stamp" ]; then
     .venv/bin/python -m pip install --quiet --disable-pip-version-check -r "$requirements"
     .venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps -e .

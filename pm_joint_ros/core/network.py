@@ -32,14 +32,3 @@ def sigmoid(z: np.ndarray, out: Optional[np.ndarray] = None) -> np.ndarray:
     np.exp(out, out=out)
     out += 1.0
     return np.reciprocal(out, out=out)
-
-
-def activation(z: np.ndarray) -> np.ndarray:
-    """Psi(z): the hidden activations followed by the bias unit 1, length n + 1."""
-    return np.append(sigmoid(z), 1.0)
-
-
-def activation_jacobian(z: np.ndarray) -> np.ndarray:
-    """Psi'(z): the (n + 1) x n Jacobian, diag(sigma (1 - sigma)) over a zero row for the bias."""
-    s = sigmoid(z)
-    return np.vstack([np.diag(s * (1.0 - s)), np.zeros((1, z.size))])

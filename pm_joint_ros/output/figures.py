@@ -25,6 +25,8 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..core.metrics import STEADY_STATE_START  # noqa: E402
+
 Trace = Mapping[str, np.ndarray]
 
 
@@ -69,10 +71,10 @@ def overlay_figure(traces: Mapping[str, Trace], key: str, label: str, title: str
 
 
 def _steady_start(ax: plt.Axes) -> float:
-    """Where the steady state begins for the lines of ``ax``: 5 s, or half the run if shorter."""
+    """Where the steady state begins for the lines of ``ax`` (half the run if it is shorter)."""
     end = max((float(np.max(line.get_xdata())) for line in ax.get_lines()
                if len(line.get_xdata())), default=0.0)
-    return min(5.0, 0.5 * end)
+    return min(STEADY_STATE_START, 0.5 * end)
 
 
 def _steady_span(ax: plt.Axes, start: float) -> float:

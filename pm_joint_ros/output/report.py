@@ -55,7 +55,7 @@ def write_run_folder(out: Path, row: Mapping[str, object], trace: Mapping[str, n
              f'Controller: {_parameters(scenario.controller)}.', '', '## Metrics', '',
              format_table([row]), '', '| key | value |', '|---|---|']
     lines += [f'| `{key}` | {_value(row[key])} |' for key in METRIC_KEYS]
-    lines += ['', '## Figures', '', *_figure(out, row, trace)]
+    lines += ['', '## Figures', '', *_draw_figure(out, row, trace)]
     if bag is not None:
         lines += ['', '## Bag', '', f'`{bag.relative_to(out)}/` (rosbag2, metadata version 9): '
                   f'`ros2 bag info {bag}`, `plot {out}`.']
@@ -64,7 +64,8 @@ def write_run_folder(out: Path, row: Mapping[str, object], trace: Mapping[str, n
     return report
 
 
-def _figure(out: Path, row: Mapping[str, object], trace: Mapping[str, np.ndarray]) -> List[str]:
+def _draw_figure(out: Path, row: Mapping[str, object],
+                 trace: Mapping[str, np.ndarray]) -> List[str]:
     """Draw the run's figure; the report's lines about it."""
     if not trace['t'].size:
         return ['None: the run has no complete control instant.']

@@ -93,8 +93,3 @@ def diagnostics(node_name: str, stamp, counters: Dict[str, int],
     msg = DiagnosticArray(status=[status])
     msg.header.stamp = stamp
     return msg
-
-
-def counters_of(msg: DiagnosticArray) -> Dict[str, int]:
-    """The counters of the first status of a diagnostics message (for tests and tools)."""
-    return {kv.key: int(kv.value) for kv in msg.status[0].values}

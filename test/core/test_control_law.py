@@ -21,7 +21,7 @@ import pytest
 from pm_joint_ros.core.control_law import (PRESETS, AdaptiveController, Gains, Law,
                                            NetworkStructure, OracleInverse)
 from pm_joint_ros.core.deadzone import DeadZone
-from pm_joint_ros.core.network import activation, activation_jacobian
+from pm_joint_ros.core.network import sigmoid
 from pm_joint_ros.core.reference import ReferenceSample
 
 # y = (0.5, -0.2), theta_d = 0.3, theta_d' = 0.1, theta_d'' = -0.4, k = 8, K_r = 10:
@@ -29,6 +29,18 @@ from pm_joint_ros.core.reference import ReferenceSample
 Y1, Y2 = 0.5, -0.2
 REF = ReferenceSample(0.3, 0.1, -0.4)
 DT = 1e-3
+
+
+# The matrix forms of Sec. II-C, as the reference the in-place control step is checked against.
+def activation(z: np.ndarray) -> np.ndarray:
+    """Psi(z): the hidden activations followed by the bias unit 1, length n + 1."""
+    return np.append(sigmoid(z), 1.0)
+
+
+def activation_jacobian(z: np.ndarray) -> np.ndarray:
+    """Psi'(z): the (n + 1) x n Jacobian, diag(sigma (1 - sigma)) over a zero row for the bias."""
+    s = sigmoid(z)
+    return np.vstack([np.diag(s * (1.0 - s)), np.zeros((1, z.size))])
 
 
 def sigma(z):
@@ -77,15 +89,11 @@ def test_nn2_output_robust_term_and_u():
     assert out.u == pytest.approx(out.u_dc - u_dl + out.u_dr)              # (10)
 
 
-def test_activation_appends_the_bias_unit():
-    psi = activation(np.array([0.0, math.log(3.0)]))
-    assert psi == pytest.approx([0.5, 0.75, 1.0])
-
-
-def test_activation_jacobian_is_diagonal_with_a_zero_bias_row():
-    jac = activation_jacobian(np.array([0.0, math.log(3.0)]))
-    assert jac.shape == (3, 2)
-    assert jac == pytest.approx(np.array([[0.25, 0.0], [0.0, 0.1875], [0.0, 0.0]]))
+def test_the_reference_activation_appends_the_bias_unit_and_its_jacobian_a_zero_row():
+    z = np.array([0.0, math.log(3.0)])
+    assert activation(z) == pytest.approx([0.5, 0.75, 1.0])
+    assert activation_jacobian(z) == pytest.approx(
+        np.array([[0.25, 0.0], [0.0, 0.1875], [0.0, 0.0]]))
 
 
 def test_one_step_of_each_weight_law():

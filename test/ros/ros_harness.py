@@ -18,8 +18,9 @@ import itertools
 import os
 import time
 from pathlib import Path
-from typing import Callable, Iterator, Optional
+from typing import Callable, Dict, Iterator, Optional
 
+from diagnostic_msgs.msg import DiagnosticArray
 import rclpy
 from rclpy.context import Context
 
@@ -56,3 +57,8 @@ def spin_until(executor, condition: Callable[[], bool], timeout: float = 30.0) -
             return False
         executor.spin_once(timeout_sec=0.05)
     return True
+
+
+def counters_of(msg: DiagnosticArray) -> Dict[str, int]:
+    """The counters of the first status of a diagnostics message."""
+    return {kv.key: int(kv.value) for kv in msg.status[0].values}

@@ -30,10 +30,10 @@ from pm_joint_ros.ros.controller import ControllerNode
 from pm_joint_ros.core.control_law import AdaptiveController
 from pm_joint_ros.core.reference import ReferenceSample
 from pm_joint_ros.core.safeguard import SafeguardedController
-from pm_joint_ros.ros.interface import counters_of, joint_state
+from pm_joint_ros.ros.interface import joint_state
 from pm_joint_ros.ros.plant import PlantNode
 
-from ros_harness import ros_context, spin_until
+from ros_harness import counters_of, ros_context, spin_until
 from scenario_runs import CONFIG
 
 CASE1 = CONFIG / 'case1_deadzone.yaml'

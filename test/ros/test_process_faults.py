@@ -38,10 +38,9 @@ from rosbags.rosbag2 import Reader
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from pm_joint_ros.ros.interface import counters_of
 from pm_joint_ros.ros.monitor import SilMonitor
 
-from ros_harness import ros_context, spin_until
+from ros_harness import counters_of, ros_context, spin_until
 from scenario_runs import CONFIG
 
 SCENARIO = CONFIG / 'physical.yaml'
