@@ -24,9 +24,9 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Any, List, Mapping, Optional, Tuple, Type, TypeVar, Union
+from typing import Any, List, Mapping, Optional, Sequence, Tuple, Type, TypeVar, Union
 
-Value = Union[bool, int, float, str, List[float]]
+Value = Union[bool, int, float, str, List[float], List[str]]
 T = TypeVar('T')
 _KEY = 'pm_joint_ros.parameter'
 
@@ -50,11 +50,18 @@ class ParameterSpec:
     from_preset: bool = False      # the default is the chosen preset's value
 
     @property
+    def item_type(self) -> type:
+        """The type of a list parameter's items, from its default (float if empty)."""
+        return type(self.default[0]) if self.default else float
+
+    @property
     def allowed(self) -> str:
         if self.choices:
             return 'one of ' + ', '.join(self.choices)
         if self.low is not None:
             return f'{type(self.default).__name__} in [{self.low:g}, {self.high:g}]'
+        if isinstance(self.default, list):
+            return f'list of {self.item_type.__name__}'
         return type(self.default).__name__
 
     @property
@@ -72,7 +79,7 @@ class ParameterSpec:
                       or (expected is int and not isinstance(value, int))
                       or (expected is str and not isinstance(value, str))
                       or (expected is list and not (isinstance(value, (list, tuple)) and all(
-                          isinstance(x, float) for x in value))))
+                          isinstance(x, self.item_type) for x in value))))
         if wrong_type:
             hint = ' (write it with a decimal point, e.g. 8.0)' if expected is float and \
                 isinstance(value, int) and not isinstance(value, bool) else ''
@@ -147,3 +154,20 @@ def check_fields(instance: object) -> None:
         if isinstance(value, float) and not math.isfinite(value):
             raise ParameterError(f"parameter '{spec.name}' = {value!r} must be finite")
         spec.check_allowed(value)
+
+
+def parameters_markdown(nodes: Mapping[str, Sequence[type]]) -> str:
+    """docs/parameters.md: every parameter of ``nodes`` (name -> its parameter classes)."""
+    lines = ['# Parameters', '',
+             'Generated from the dataclass fields that declare them; regenerate with',
+             '`python -m pm_joint_ros.ros.parameter_list > docs/parameters.md`.',
+             '"run time": may change with `ros2 param set` while the node runs.',
+             'A scenario file gives them under `plant:` or `controller:` (or `/**` for every',
+             "node). Gains default to the chosen `preset`'s values (the `default` preset shown)."]
+    for node, classes in nodes.items():
+        lines += ['', f'## {node}', '', '| name | default | unit | allowed | run time | what |',
+                  '|---|---|---|---|---|---|']
+        for spec in specs_of(*classes):
+            lines.append(f'| `{spec.name}` | `{spec.default!r}` | {spec.unit} | {spec.allowed} '
+                         f"| {'yes' if spec.dynamic else 'no'} | {spec.description} |")
+    return '\n'.join(lines) + '\n'

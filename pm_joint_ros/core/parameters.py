@@ -19,11 +19,11 @@ Each parameter is a field of one of the classes below or of the core classes the
 at run time are stated there once. The nodes declare :data:`CONTROLLER_PARAMETERS` and
 :data:`PLANT_PARAMETERS` as ROS parameters, the study reads scenario files into the same values
 (``scenarios.py``), and both build their core objects with the same ``build_*`` functions, by
-keyword. ``python -m pm_joint_ros.core.parameters`` prints ``docs/parameters.md``.
+keyword. ``python -m pm_joint_ros.ros.parameter_list`` prints them all, the recorder's too,
+as ``docs/parameters.md``.
 """
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass
 from typing import Any, Dict, Mapping, Sequence, Tuple
 
@@ -170,25 +170,3 @@ def build_plant(values: Mapping[str, Value]) -> PlantSetup:
     return PlantSetup(plant=plant, actuator=build_actuator(values),
                       initial_state=(options.initial_position, options.initial_velocity),
                       integration_step=options.integration_step)
-
-
-def parameters_markdown() -> str:
-    """docs/parameters.md: every parameter of both nodes, from the fields that declare it."""
-    lines = ['# Parameters', '',
-             'Generated from the fields that declare them (`pm_joint_ros/core/parameters.py` '
-             'lists the classes);', 'regenerate with `python -m pm_joint_ros.core.parameters > '
-             'docs/parameters.md`. "run time": may change', 'with `ros2 param set` while the '
-             'node runs. A scenario file gives them under `plant:` or `controller:`', '(or `/**` '
-             'for both). Gains default to the chosen `preset`\'s values (the `default` preset '
-             'shown).']
-    for node, classes in (('controller', CONTROLLER_CLASSES), ('plant', PLANT_CLASSES)):
-        lines += ['', f'## {node}', '', '| name | default | unit | allowed | run time | what |',
-                  '|---|---|---|---|---|---|']
-        for spec in specs_of(*classes):
-            lines.append(f'| `{spec.name}` | `{spec.default!r}` | {spec.unit} | {spec.allowed} '
-                         f"| {'yes' if spec.dynamic else 'no'} | {spec.description} |")
-    return '\n'.join(lines) + '\n'
-
-
-if __name__ == '__main__':
-    sys.stdout.write(parameters_markdown())

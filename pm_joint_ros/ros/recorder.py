@@ -27,24 +27,25 @@ destroyed.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 import importlib
 import sys
 import time
 from pathlib import Path
 from typing import Dict, List, Type
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+from ..core.parameter_fields import ParameterError, build, check_fields, parameter, specs_of
+from ..core.parameters import CONTROLLER_PARAMETERS, PLANT_PARAMETERS
 from .bag import STORAGES, BagError, BagWriter
-from ..core.parameters import ParameterError
-from .node_main import run_node
 from .interface import DIAGNOSTICS, STREAM_QOS
+from .node_main import run_node
+from .parameters import declare
 from .run_topics import RUN_TOPIC_TYPES, type_name
 
 DISCOVERY_PERIOD = 0.5    # s between looks at the graph for topics of unknown type
@@ -63,28 +64,39 @@ def _message_class(name: str) -> Type:
     return getattr(importlib.import_module(f'{package}.{kind}'), message)
 
 
+@dataclass(frozen=True)
+class RecorderOptions:
+    """What the recorder records, where, and how often it flushes (all fixed once started)."""
+
+    topics: List[str] = parameter(list(RECORDED_TYPES), 'Topics to record (relative names follow '
+                                  'the namespace)')
+    storage: str = parameter('mcap', 'rosbag2 storage', choices=tuple(STORAGES))
+    output: str = parameter('', 'Bag folder to create (must not exist); empty: '
+                            'rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory')
+    flush_period: float = parameter(0.2, 'Wall time between flushes to disk: the most a killed '
+                                    'recorder can lose', unit='s', low=0.01, high=60.0)
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        if not self.topics:
+            raise ParameterError("parameter 'topics' is empty: nothing to record")
+
+
+RECORDER_PARAMETERS = specs_of(RecorderOptions)
+
+
 class RecorderNode(Node):
     """Records the chosen topics into one bag; see the module docstring."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__('recorder', **kwargs)
-        topics = self._declare('topics', list(RECORDED_TYPES),
-                               'topics to record (relative names follow the namespace)')
-        storage = self._declare('storage', 'mcap', 'rosbag2 storage: mcap or sqlite3',
-                                additional_constraints=f"one of {', '.join(STORAGES)}")
-        output = self._declare('output', '', 'bag folder to create (must not exist); '
-                               'empty: rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory')
-        period = self._declare('flush_period', 0.2, 's of wall time between flushes to disk: '
-                               'the most a killed recorder can lose',
-                               floating_point_range=[FloatingPointRange(
-                                   from_value=0.01, to_value=60.0, step=0.0)])
-        if not topics:
-            raise ParameterError("parameter 'topics' is empty: nothing to record")
+        shared = [s.name for s in PLANT_PARAMETERS + CONTROLLER_PARAMETERS]
+        options = build(RecorderOptions, declare(self, RECORDER_PARAMETERS, shared))
+        topics = options.topics
         try:
-            self.bag = BagWriter(Path(output or default_output()), storage)
+            self.bag = BagWriter(Path(options.output or default_output()), options.storage)
         except BagError as err:
-            name = 'output' if storage in STORAGES else 'storage'
-            raise ParameterError(f"parameter '{name}': {err}") from None
+            raise ParameterError(f"parameter 'output': {err}") from None
         self.types: Dict[str, str] = {}          # absolute topic name -> type name
         self.pending: List[str] = []             # names whose type the graph has not shown yet
         for topic in topics:
@@ -94,18 +106,11 @@ class RecorderNode(Node):
             else:
                 self.pending.append(self.resolve_topic_name(topic))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(period, self.bag.flush, clock=steady)
+        self.create_timer(options.flush_period, self.bag.flush, clock=steady)
         if self.pending:
             self.discovery = self.create_timer(DISCOVERY_PERIOD, self.discover, clock=steady)
-        self.get_logger().info(f'recording {len(topics)} topics to {self.bag.path} ({storage})')
-
-    def _declare(self, name: str, default, description: str, **constraints):
-        """Declare one read-only parameter; a refused value is a ParameterError."""
-        descriptor = ParameterDescriptor(description=description, read_only=True, **constraints)
-        try:
-            return self.declare_parameter(name, default, descriptor).value
-        except (InvalidParameterTypeException, InvalidParameterValueException) as err:
-            raise ParameterError(f"parameter '{name}': {' '.join(str(err).split())}") from None
+        self.get_logger().info(f'recording {len(topics)} topics to {self.bag.path} '
+                               f'({options.storage})')
 
     def _subscribe(self, topic: str, msg_type: Type, qos: QoSProfile) -> None:
         self.types[topic] = type_name(msg_type)

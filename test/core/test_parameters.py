@@ -23,11 +23,8 @@ from pm_joint_ros.core.control_law import PRESETS, Gains
 from pm_joint_ros.core.deadzone import DeadZone
 from pm_joint_ros.core.parameter_fields import build, check_fields, parameter, specs_of
 from pm_joint_ros.core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS,
-                                          ParameterError, build_controller, build_plant,
-                                          parameters_markdown)
+                                          ParameterError, build_controller, build_plant)
 from pm_joint_ros.core.scenarios import load_scenario
-
-from scenario_runs import CONFIG
 
 
 def test_config_holds_the_papers_three_cases_and_the_physical_joint(scenarios):
@@ -139,7 +136,3 @@ def test_an_object_built_in_code_obeys_the_same_ranges():
 def test_a_parameter_declared_twice_for_one_node_is_an_error():
     with pytest.raises(TypeError, match="'stiction' is declared twice"):
         specs_of(OneMoreGain, OneMoreGain)
-
-
-def test_docs_parameters_md_is_the_list_the_fields_give():
-    assert (CONFIG.parent / 'docs' / 'parameters.md').read_text() == parameters_markdown()

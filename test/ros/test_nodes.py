@@ -23,9 +23,11 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
 
+from pm_joint_ros.core.parameter_fields import parameters_markdown
 from pm_joint_ros.ros.controller import ControllerNode
 from pm_joint_ros.core.parameters import CONTROLLER_PARAMETERS, PLANT_PARAMETERS
 from pm_joint_ros.ros.interface import CONTROLLER_STATE_LABELS
+from pm_joint_ros.ros.parameter_list import NODE_PARAMETER_CLASSES
 from pm_joint_ros.ros.plant import PlantNode
 
 from ros_harness import ros_context, spin_until
@@ -215,3 +217,9 @@ def test_a_constant_command_by_hand_moves_the_joint_as_the_dead_zone_says(domain
         finally:
             executor.shutdown()
             plant.destroy_node()
+
+
+def test_docs_parameters_md_lists_every_parameter_of_the_three_nodes_as_declared():
+    assert (CONFIG.parent / 'docs' / 'parameters.md').read_text() == \
+        parameters_markdown(NODE_PARAMETER_CLASSES)
+    assert list(NODE_PARAMETER_CLASSES) == ['controller', 'plant', 'recorder']

@@ -371,7 +371,8 @@ def test_record_refuses_an_unknown_storage_in_one_line(tmp_path, domain_id):
                           env={**os.environ, 'ROS_DOMAIN_ID': str(domain_id)},
                           capture_output=True, text=True, timeout=WAIT)
     assert (done.returncode, done.stderr) == (
-        2, "record: parameter 'storage': storage 'zip' must be one of mcap, sqlite3\n")
+        2, "record: recorder: parameter 'storage' = 'zip' is not allowed: expected one of mcap, "
+        "sqlite3\n")
     assert not (tmp_path / 'bag').exists()
 
 
