@@ -20,7 +20,9 @@ Runs on a timer of the node's clock at ``control_rate`` (so it follows ``/clock`
 ``use_sim_time``), from the latest ``joint_states``; publishes ``voltage_command``, ``reference``,
 the labelled ``controller_state`` and, once a second, ``diagnostics`` with its counters. Gains
 change with ``ros2 param set``; ``~/reset`` (std_srvs/Trigger) puts the adaptive weights back to
-their initial values.
+their initial values. A ``trajectory_msgs/JointTrajectory`` on ``~/joint_trajectory`` (joint
+``pm_joint``) replaces the reference from its header stamp on (0: from when it arrives), as
+joint_trajectory_controller takes it (``core/trajectory.py``); a refused one leaves it as it is.
 
 The control law is evaluated at the state's own stamp (relative to the first state served), so
 the reference and the error refer to the instant the state was sampled. Under simulated time a
@@ -40,16 +42,18 @@ from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
 
 from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_controller,
                                build_controller_options, build_gains, build_reference)
 from ..core.safeguard import SafeguardedController
 from ..core.simulation import period_ns
+from ..core.trajectory import TrajectoryError, TrajectoryReference
 from .node_main import run_node
 from .interface import (CONTROLLER_STATE, CONTROLLER_STATE_LABELS, DIAGNOSTICS,
-                        DIAGNOSTICS_PERIOD, JOINT_STATES, LATEST_QOS, REFERENCE, STREAM_QOS,
-                        VOLTAGE_COMMAND,
-                        diagnostics, joint_state, labelled_array, read_joint)
+                        DIAGNOSTICS_PERIOD, JOINT_STATES, JOINT_TRAJECTORY, LATEST_QOS, REFERENCE,
+                        STREAM_QOS, VOLTAGE_COMMAND, diagnostics, joint_state, labelled_array,
+                        read_joint, read_trajectory)
 from .parameters import declare, on_change
 
 WARN_EVERY = 2.0   # s between repeated warnings of one kind
@@ -76,7 +80,8 @@ class ControllerNode(Node):
         self.start_ns: Optional[int] = None
         self.stale = False
         self.counters: Dict[str, int] = {'ignored_states': 0, 'state_timeouts': 0,
-                                         'numeric_resets': 0, 'resets': 0}
+                                         'numeric_resets': 0, 'resets': 0, 'trajectories': 0,
+                                         'refused_trajectories': 0}
 
         self.command_pub = self.create_publisher(Float64, VOLTAGE_COMMAND, STREAM_QOS)
         self.reference_pub = self.create_publisher(JointState, REFERENCE, STREAM_QOS)
@@ -84,6 +89,7 @@ class ControllerNode(Node):
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
         self.create_subscription(JointState, JOINT_STATES, self.on_joint_states, LATEST_QOS)
         self.create_service(Trigger, '~/reset', self.on_reset)
+        self.create_subscription(JointTrajectory, JOINT_TRAJECTORY, self.on_trajectory, 10)
         self.create_timer(self.dt, self.on_tick)
         self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -116,6 +122,27 @@ class ControllerNode(Node):
         self.get_logger().info(response.message)
         self.publish_diagnostics()
         return response
+
+    def on_trajectory(self, msg: JointTrajectory) -> None:
+        """Follow a trajectory from its header stamp (0: from now on), or refuse it."""
+        points, why = read_trajectory(msg)
+        stamp_ns = Time.from_msg(msg.header.stamp).nanoseconds or \
+            self.get_clock().now().nanoseconds
+        origin = self.start_ns if self.start_ns is not None else (0 if self.sim_time else None)
+        start = (stamp_ns - origin) / 1e9 if origin is not None else 0.0
+        try:
+            if points is None:
+                raise TrajectoryError(why)
+            self.reference = TrajectoryReference(points, start, self.reference)
+        except TrajectoryError as err:
+            self.counters['refused_trajectories'] += 1
+            self.get_logger().warning(f'refused joint_trajectory: {err} (the reference stays; '
+                                      f"{self.counters['refused_trajectories']} refused so far)",
+                                      throttle_duration_sec=WARN_EVERY)
+            return
+        self.counters['trajectories'] += 1
+        self.get_logger().info(f'following a joint_trajectory of {len(points)} points from '
+                               f't = {start:.3f} s to {self.reference.end:.3f} s')
 
     def on_joint_states(self, msg: JointState) -> None:
         joint, why = read_joint(msg)

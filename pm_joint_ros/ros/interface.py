@@ -17,12 +17,15 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Dict, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from trajectory_msgs.msg import JointTrajectory
+
+from ..core.trajectory import TrajectoryPoint
 
 JOINT_NAME = 'pm_joint'
 JOINT_STATES = 'joint_states'
@@ -31,6 +34,7 @@ ACTUATOR_OUTPUT = 'actuator_output'
 REFERENCE = 'reference'
 CONTROLLER_STATE = 'controller_state'
 CLOCK = '/clock'
+JOINT_TRAJECTORY = '~/joint_trajectory'     # the controller's, as joint_trajectory_controller
 CONTROLLER_STATE_LABELS = ('e1', 'e2', 'r', 'u_dc', 'u_dl', 'u_dr', 'g_hat', 'zeta',
                            'norm_Va', 'norm_Vb', 'norm_Wb')
 
@@ -93,3 +97,20 @@ def diagnostics(node_name: str, stamp, counters: Dict[str, int],
     msg = DiagnosticArray(status=[status])
     msg.header.stamp = stamp
     return msg
+
+
+def read_trajectory(msg: JointTrajectory) -> Tuple[Optional[List[TrajectoryPoint]], str]:
+    """The points of ``pm_joint`` in ``msg``, or None and why not (their values unchecked)."""
+    names = list(msg.joint_names)
+    if JOINT_NAME not in names:
+        return None, f"no joint '{JOINT_NAME}' in {names}"
+    i, points = names.index(JOINT_NAME), []
+    for k, p in enumerate(msg.points):
+        sizes = (len(p.positions), len(p.velocities), len(p.accelerations))
+        if sizes[0] != len(names) or any(n not in (0, len(names)) for n in sizes[1:]):
+            return None, (f'point {k}: {len(names)} joints but {sizes[0]} positions, {sizes[1]} '
+                          f'velocities and {sizes[2]} accelerations')
+        points.append(TrajectoryPoint(
+            p.time_from_start.sec + p.time_from_start.nanosec * 1e-9, p.positions[i],
+            p.velocities[i] if sizes[1] else None, p.accelerations[i] if sizes[2] else None))
+    return points, ''
