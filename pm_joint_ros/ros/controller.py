@@ -25,9 +25,10 @@ their initial values. A ``trajectory_msgs/JointTrajectory`` on ``~/joint_traject
 joint_trajectory_controller takes it (``core/trajectory.py``); a refused one leaves it as it is.
 
 The control law is evaluated at the state's own stamp (relative to the first state served), so
-the reference and the error refer to the instant the state was sampled. Under simulated time a
-state is served once the clock has reached its stamp, whether the timer tick or the state comes
-first; that is the controller's half of the lockstep (the plant waits for each command).
+the reference and the error refer to the instant the state was sampled. In wall-clock time the
+timer serves the newest state, each once; under simulated time each state is served as it
+arrives, its stamp being the instant the plant's clock stands at: that is the controller's half of
+the lockstep (the plant waits for each command), with no timer tick per step.
 """
 from __future__ import annotations
 
@@ -53,10 +54,11 @@ from .node_main import run_node
 from .interface import (CONTROLLER_STATE, CONTROLLER_STATE_LABELS, DIAGNOSTICS,
                         DIAGNOSTICS_PERIOD, JOINT_STATES, JOINT_TRAJECTORY, LATEST_QOS, REFERENCE,
                         STREAM_QOS, VOLTAGE_COMMAND, diagnostics, joint_state, labelled_array,
-                        read_joint, read_trajectory)
+                        quiet_publisher, read_joint, read_trajectory)
 from .parameters import declare, on_change
 
 WARN_EVERY = 2.0   # s between repeated warnings of one kind
+SIM_TIMEOUT_CHECK = 0.1   # s of simulated time between looks for a state time-out
 
 StampedState = Tuple[int, float, float]   # stamp (ns), position, velocity
 
@@ -83,14 +85,19 @@ class ControllerNode(Node):
                                          'numeric_resets': 0, 'resets': 0, 'trajectories': 0,
                                          'refused_trajectories': 0}
 
-        self.command_pub = self.create_publisher(Float64, VOLTAGE_COMMAND, STREAM_QOS)
-        self.reference_pub = self.create_publisher(JointState, REFERENCE, STREAM_QOS)
-        self.state_pub = self.create_publisher(Float64MultiArray, CONTROLLER_STATE, STREAM_QOS)
-        self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
+        self.command_pub = quiet_publisher(self, Float64, VOLTAGE_COMMAND, STREAM_QOS)
+        self.reference_pub = quiet_publisher(self, JointState, REFERENCE, STREAM_QOS)
+        self.state_pub = quiet_publisher(self, Float64MultiArray, CONTROLLER_STATE, STREAM_QOS)
+        self.state_msg = labelled_array(CONTROLLER_STATE_LABELS,     # its layout, built once
+                                        [0.0] * len(CONTROLLER_STATE_LABELS))
+        self.diagnostics_pub = quiet_publisher(self, DiagnosticArray, DIAGNOSTICS, 10)
         self.create_subscription(JointState, JOINT_STATES, self.on_joint_states, LATEST_QOS)
         self.create_service(Trigger, '~/reset', self.on_reset)
         self.create_subscription(JointTrajectory, JOINT_TRAJECTORY, self.on_trajectory, 10)
-        self.create_timer(self.dt, self.on_tick)
+        if self.sim_time:       # lockstep: a state is served as it arrives (on_joint_states)
+            self.create_timer(SIM_TIMEOUT_CHECK, self._state_timed_out)
+        else:
+            self.create_timer(self.dt, self.on_tick)
         self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         on_change(self, CONTROLLER_PARAMETERS, self.values, check=self._check_changes,
@@ -157,16 +164,15 @@ class ControllerNode(Node):
         if self.stale:
             self.stale = False
             self.get_logger().info('valid joint_states are back: commanding again')
-        if self.sim_time:
-            self._serve_if_due()
+        if self.sim_time and self.latest[0] > self.served_ns:
+            self.serve(self.latest)
 
     def on_tick(self) -> None:
+        """Wall-clock time: serve the newest state, each once (a repeat would adapt twice)."""
         if self._state_timed_out():
             return
-        if self.sim_time:
-            self._serve_if_due()
-        elif self.latest is not None and self.latest[0] > self.served_ns:
-            self.serve(self.latest)      # each state once: a repeat would adapt twice on it
+        if self.latest is not None and self.latest[0] > self.served_ns:
+            self.serve(self.latest)
 
     def _state_timed_out(self) -> bool:
         """No valid state for state_timeout: publish 0 V once, warn once, and wait."""
@@ -183,14 +189,6 @@ class ControllerNode(Node):
                                   '(published 0 V)')
         self.publish_diagnostics()
         return True
-
-    def _serve_if_due(self) -> None:
-        """Serve the latest state once, when the simulated clock has reached its stamp."""
-        if self.latest is None:
-            return
-        stamp = self.latest[0]
-        if stamp > self.served_ns and stamp <= self.get_clock().now().nanoseconds:
-            self.serve(self.latest)
 
     def serve(self, state: StampedState) -> None:
         """Run the law on one sampled state and publish its outputs."""
@@ -211,10 +209,10 @@ class ControllerNode(Node):
         self.reference_pub.publish(joint_state(stamp, ref.position, ref.velocity,
                                                ref.acceleration))
         norms = self.adaptive.norms()
-        self.state_pub.publish(labelled_array(CONTROLLER_STATE_LABELS, (
-            out.e1, out.e2, out.r, out.u_dc, out.u_dl, out.u_dr, out.g_hat,
-            *(math.nan if norms[k] is None else norms[k]
-              for k in ('zeta', 'norm_Va', 'norm_Vb', 'norm_Wb')))))
+        self.state_msg.data = [out.e1, out.e2, out.r, out.u_dc, out.u_dl, out.u_dr, out.g_hat,
+                               *(math.nan if norms[k] is None else norms[k]
+                                 for k in ('zeta', 'norm_Va', 'norm_Vb', 'norm_Wb'))]
+        self.state_pub.publish(self.state_msg)
 
     def publish_diagnostics(self) -> None:
         problem = 'no valid joint_states: not commanding' if self.stale else ''

@@ -20,6 +20,9 @@ import os
 from typing import Dict, List, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.node import Node
+from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
@@ -42,6 +45,18 @@ CONTROLLER_STATE_LABELS = ('e1', 'e2', 'r', 'u_dc', 'u_dl', 'u_dr', 'g_hat', 'ze
 STREAM_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 # What a control loop reads: only the newest message matters, a backlog would be a delay.
 LATEST_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
+# No QoS event handlers on the nodes' publishers: each one is two more entities in every wait of
+# the executor (measured: lockstep 1.3x -> 1.8x real time), and a subscriber asking for an
+# incompatible QoS is told so on its own side. The nodes' subscriptions keep theirs, so that a
+# publisher offering too little (e.g. best effort) is reported by the node that misses it.
+QUIET_PUBLISHER = PublisherEventCallbacks(use_default_callbacks=False)
+# The same for the listeners inside `sil` (monitor), which choose their QoS to match.
+QUIET_SUBSCRIPTION = SubscriptionEventCallbacks(use_default_callbacks=False)
+
+
+def quiet_publisher(node: Node, msg_type: type, topic: str, qos) -> Publisher:
+    """A publisher of ``node`` without QoS event handlers (QUIET_PUBLISHER)."""
+    return node.create_publisher(msg_type, topic, qos, event_callbacks=QUIET_PUBLISHER)
 
 
 def keep_discovery_local() -> None:

@@ -41,11 +41,14 @@ from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_pl
                                build_plant_options)
 from ..core.simulation import period_ns
 from .interface import (ACTUATOR_OUTPUT, CLOCK, DIAGNOSTICS, DIAGNOSTICS_PERIOD, JOINT_STATES,
-                        LATEST_QOS, STREAM_QOS, VOLTAGE_COMMAND, diagnostics, joint_state)
+                        LATEST_QOS, STREAM_QOS, VOLTAGE_COMMAND, diagnostics, joint_state,
+                        quiet_publisher)
 from .node_main import run_node
 from .parameters import declare, on_change
 
 RESEND_AFTER = 0.2     # s of wall time: re-publish the state if no command came (lockstep)
+PACING_PERIOD = 1e-3   # s of wall time between looks whether a paced state is due
+WATCH_PERIOD = 0.02    # s of wall time between looks for the start and for a lost command
 WARN_EVERY = 2.0       # s between repeated warnings of one kind
 
 
@@ -70,20 +73,22 @@ class PlantNode(Node):
         self.timed_out = False
         self.awaiting_command = False       # lockstep: a state is out, its command not yet in
 
-        self.state_pub = self.create_publisher(JointState, JOINT_STATES, STREAM_QOS)
-        self.output_pub = self.create_publisher(Float64, ACTUATOR_OUTPUT, STREAM_QOS)
-        self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
+        self.state_pub = quiet_publisher(self, JointState, JOINT_STATES, STREAM_QOS)
+        self.output_pub = quiet_publisher(self, Float64, ACTUATOR_OUTPUT, STREAM_QOS)
+        self.diagnostics_pub = quiet_publisher(self, DiagnosticArray, DIAGNOSTICS, 10)
         self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics, clock=self.steady)
         self.create_subscription(Float64, VOLTAGE_COMMAND, self.on_command, LATEST_QOS)
         on_change(self, PLANT_PARAMETERS, self.values, check=build_plant,
                   apply=self._apply_parameters)
         if self.sim_mode:
-            self.clock_pub = self.create_publisher(ClockMsg, CLOCK, 10)
+            self.clock_pub = quiet_publisher(self, ClockMsg, CLOCK, 10)
             self.waiting_since = self.steady.now()
             self.pending: Optional[int] = None   # wall ns at which the next state is due
             self.wall_start = self.steady.now()
             self.started = False
-            self.create_timer(1e-3, self.on_sim_timer, clock=self.steady)
+            # 1 ms to pace a real-time factor; otherwise it only starts the run and re-sends
+            self.sim_timer = self.create_timer(self._sim_timer_period(), self.on_sim_timer,
+                                               clock=self.steady)
         else:
             self.last_step_wall = self.steady.now()
             self.create_timer(1.0 / self.options.publish_rate, self.on_wall_timer,
@@ -95,6 +100,11 @@ class PlantNode(Node):
     def _apply_parameters(self, values) -> None:
         self.options = build_plant_options(values)
         self.setup = build_plant(values)
+        if self.sim_mode:
+            self.sim_timer.timer_period_ns = int(self._sim_timer_period() * 1e9)
+
+    def _sim_timer_period(self) -> float:
+        return PACING_PERIOD if self.options.real_time_factor > 0.0 else WATCH_PERIOD
 
     # commands ---------------------------------------------------------------------------
     def on_command(self, msg: Float64) -> None:
