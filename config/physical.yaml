@@ -8,6 +8,7 @@
 #   swings one muscle between 0 and 2 bar. Beyond that a pressure would go negative: it is clamped.
 # * Muscle length 0.4 m at 10 % initial contraction, lever arm 15 mm, a limb of 0.7 kg m^2,
 #   viscous damping 0.45 N m s/rad.
+# The valve's 12 V range is known to the controller (command_limit; docs/actuator_sensor.md).
 # Linearized at theta = 0 (docs/design.md §1): b0 = 1.97, d1 = -2.05, d2 = -0.64 — the order of the paper's
 # cases. Note d1 < 0: a real antagonistic pair is a restoring spring, unlike the paper's d1 > 0.
 /**:
@@ -44,6 +45,9 @@ controller:
   ros__parameters:
     law: adaptive_nn
     preset: default
+    command_limit: 12.0         # V: the valve's range (input_limit), known to the controller
+    inverse_update_margin: 0.02 # adaptive_inverse: learn only where the branch is clear
+    zeta_max: 2.2               # prior bound of zeta: T b0 m q (K_r + zeta p^2 / alpha) < 2
     reference: sine
     reference_amplitude: 1.0
     reference_frequency: 1.0

@@ -34,6 +34,7 @@ import argparse
 import csv
 import dataclasses
 import json
+import re
 import statistics
 import sys
 import time
@@ -44,7 +45,8 @@ import numpy as np
 
 from .core.control_law import PRESETS, AdaptiveController, Law, OracleInverse
 from .core.metrics import COMPENSATION_KEYS, METRIC_KEYS, compensation_metrics
-from .core.parameters import ParameterError, build_controller, build_plant, build_reference
+from .core.parameters import (ParameterError, build_controller, build_estimating_controller,
+                              build_plant, build_reference)
 from .core.run_samples import RUN_TRACE_KEYS, STUDY_TRACES
 from .core.scenarios import Scenario, load_scenario, scenario_path
 from .core.simulation import SimulationResult, simulate
@@ -60,9 +62,12 @@ PRESET_CONTROLLERS: Dict[str, Tuple[Law, str]] = {
     'nn_no_compensator:default': (Law.NN_NO_COMPENSATOR, 'default'),
     f'{ORACLE}:default': (Law.NN_NO_COMPENSATOR, 'default'),
     'adaptive_inverse:inverse': (Law.ADAPTIVE_INVERSE, 'inverse'),
+    'adaptive_inverse:inverse_valve': (Law.ADAPTIVE_INVERSE, 'inverse_valve'),
+    'adaptive_inverse:inverse_observer': (Law.ADAPTIVE_INVERSE, 'inverse_observer'),
 }
 CONTROLLERS = (FILE,) + tuple(PRESET_CONTROLLERS)
-SCENARIOS = ('case1_no_deadzone', 'case1_deadzone', 'case2_deadzone', 'physical')
+SCENARIOS = ('case1_no_deadzone', 'case1_deadzone', 'case2_deadzone', 'physical',
+             'case1_valve', 'case2_valve', 'case1_encoder', 'case2_encoder', 'physical_encoder')
 DEADZONE_KEYS = ('deadzone_lower', 'deadzone_upper', 'slope_lower', 'slope_upper')
 ROW_KEYS = ('scenario', 'controller', 'gains', 'control_rate', 'duration') + DEADZONE_KEYS \
     + METRIC_KEYS + COMPENSATION_KEYS
@@ -74,26 +79,33 @@ RANDOM_PLANTS = ('case1_deadzone', 'case2_deadzone')
 RANDOM_CONTROLLERS = ('adaptive_inverse:inverse', 'adaptive_nn:default',
                       'nn_no_compensator:default', f'{ORACLE}:default', 'pd:default')
 RANDOM_BARS = {'rms_e1_ss': 2e-4, 'tv_u_ss': 10.0}   # every random dead-zone within these
+# The random physical joints: the constants scaled, and by how much
+RANDOM_JOINT = 'physical'
+JOINT_FACTORS = ('inertia', 'damping', 'radius', 'k0')
+JOINT_FACTOR_RANGE = (0.7, 1.3)
+RANDOM_SUFFIX = re.compile(r'_(rdz|rj)\d+$')
 
 
 def controller_for(scenario: Scenario, name: str):
     """The study's controller ``name`` (CONTROLLERS), built from the scenario's controller values.
 
     ``file`` is the scenario's own controller. ``LAW:PRESET`` is LAW with PRESET's gains over the
-    scenario's other controller values; ``oracle_inverse:default`` is ``nn_no_compensator``
-    followed by the exact inverse of the scenario's true dead-zone.
+    scenario's other controller values (so the valve's command_limit and the velocity_source
+    hold for every row); ``oracle_inverse:default`` is ``nn_no_compensator`` followed by the
+    exact inverse of the scenario's true dead-zone.
     """
     if name == FILE:
-        return build_controller(scenario.controller)
+        return build_estimating_controller(scenario.controller,
+                                           build_controller(scenario.controller))
     if name not in PRESET_CONTROLLERS:
         raise ParameterError(f"controller {name!r} must be one of {', '.join(CONTROLLERS)}")
     law, preset = PRESET_CONTROLLERS[name]
-    gains = dataclasses.asdict(PRESETS[preset])
-    controller: AdaptiveController = build_controller(
-        {**scenario.controller, **gains, 'law': law.value, 'preset': preset})
+    values = {**scenario.controller, **dataclasses.asdict(PRESETS[preset]), 'law': law.value,
+              'preset': preset}
+    controller: AdaptiveController = build_controller(values)
     if name.startswith(ORACLE):
-        return OracleInverse(controller, build_plant(scenario.plant).actuator.deadzone)
-    return controller
+        controller = OracleInverse(controller, build_plant(scenario.plant).actuator.deadzone)
+    return build_estimating_controller(values, controller)
 
 
 def row_name(scenario: Scenario, name: str) -> str:
@@ -122,20 +134,38 @@ def row(scenario: Scenario, controller: str, rate: float, duration: float,
             **compensation_metrics(trace['t'], trace['u'], trace['v'], trace['u_dl'])}
 
 
-def random_deadzone_scenarios(count: int, seed: int) -> List[Scenario]:
-    """``count`` seeded random dead-zones (RANDOM_RANGES), each on every plant of RANDOM_PLANTS.
+def random_deadzone_scenarios(count: int, seed: int,
+                              plants: Sequence[str] = RANDOM_PLANTS) -> List[Scenario]:
+    """``count`` seeded random dead-zones (RANDOM_RANGES), each on every one of ``plants``.
 
-    The k-th dead-zone is the same on both plants; the scenario is named ``PLANT_rdzKK``.
+    The k-th dead-zone is the same on every plant; the scenario is named ``PLANT_rdzKK``.
     """
     rng = np.random.default_rng(seed)
     zones = [{key: float(rng.uniform(*RANDOM_RANGES[key])) for key in DEADZONE_KEYS}
              for _ in range(count)]
     scenarios = []
-    for plant in RANDOM_PLANTS:
+    for plant in plants:
         base = load_scenario(scenario_path(plant))
         for k, zone in enumerate(zones):
             scenarios.append(dataclasses.replace(base, name=f'{plant}_rdz{k:02d}',
                                                  plant={**base.plant, **zone}))
+    return scenarios
+
+
+def random_joint_scenarios(count: int, seed: int, joint: str = RANDOM_JOINT) -> List[Scenario]:
+    """``count`` seeded random physical joints: ``joint`` with JOINT_FACTORS' constants scaled.
+
+    Each of inertia, damping, lever radius and k0 is multiplied by a factor drawn uniformly from
+    JOINT_FACTOR_RANGE, in that order per joint; the scenario is named ``JOINT_rjKK``.
+    """
+    rng = np.random.default_rng(seed)
+    base = load_scenario(scenario_path(joint))
+    scenarios = []
+    for k in range(count):
+        scaled = {key: base.plant[key] * float(rng.uniform(*JOINT_FACTOR_RANGE))
+                  for key in JOINT_FACTORS}
+        scenarios.append(dataclasses.replace(base, name=f'{joint}_rj{k:02d}',
+                                             plant={**base.plant, **scaled}))
     return scenarios
 
 
@@ -152,7 +182,7 @@ def summarize(rows: Sequence[Dict[str, object]]) -> List[Dict[str, object]]:
     """
     groups: Dict[Tuple[str, str], List[Dict[str, object]]] = {}
     for r in rows:
-        groups.setdefault((str(r['scenario']).rsplit('_rdz', 1)[0], str(r['controller'])),
+        groups.setdefault((RANDOM_SUFFIX.sub('', str(r['scenario'])), str(r['controller'])),
                           []).append(r)
     summary = []
     for (plant, controller), members in groups.items():
@@ -209,23 +239,36 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help='control rate in Hz (default: the scenario file\'s)')
     parser.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
     parser.add_argument('--random-deadzones', type=int, default=0, metavar='N',
-                        help='instead of the scenarios: N seeded random dead-zones on the plants '
-                        f'of {" and ".join(RANDOM_PLANTS)}, no figures, plus summary.json')
-    parser.add_argument('--seed', type=int, default=1, help='seed of --random-deadzones')
+                        help='instead of the scenarios: N seeded random dead-zones on each of '
+                        'the --random-plants, no figures, plus summary.json')
+    parser.add_argument('--random-plants', nargs='+', default=list(RANDOM_PLANTS),
+                        metavar='SCENARIO', help='the plants of --random-deadzones (default: '
+                        f'{" ".join(RANDOM_PLANTS)}; e.g. case1_valve case2_valve)')
+    parser.add_argument('--random-joints', type=int, default=0, metavar='N',
+                        help=f'instead of the scenarios: N seeded random {RANDOM_JOINT} joints '
+                        f'({", ".join(JOINT_FACTORS)} each scaled by a uniform factor in '
+                        f'[{JOINT_FACTOR_RANGE[0]:g}, {JOINT_FACTOR_RANGE[1]:g}]), plus '
+                        'summary.json')
+    parser.add_argument('--seed', type=int, default=1,
+                        help='seed of --random-deadzones and --random-joints')
     args = parser.parse_args(argv)
     if not args.duration > 0:
         parser.error('--duration must be > 0')
-    if args.random_deadzones < 0 or (args.random_deadzones and args.scenario):
-        parser.error('--random-deadzones takes N >= 0 and no --scenario')
+    random_runs = args.random_deadzones or args.random_joints
+    if args.random_deadzones < 0 or args.random_joints < 0 or (random_runs and args.scenario) \
+            or (args.random_deadzones and args.random_joints):
+        parser.error('--random-deadzones or --random-joints takes N >= 0, one of them, and no '
+                     '--scenario')
     try:
-        scenarios = random_deadzone_scenarios(args.random_deadzones, args.seed) \
-            if args.random_deadzones else \
-            [load_scenario(scenario_path(s)) for s in args.scenario or SCENARIOS]
+        scenarios = random_deadzone_scenarios(args.random_deadzones, args.seed,
+                                              args.random_plants) if args.random_deadzones \
+            else random_joint_scenarios(args.random_joints, args.seed) if args.random_joints \
+            else [load_scenario(scenario_path(s)) for s in args.scenario or SCENARIOS]
     except ParameterError as err:
         print(f'study: {err}', file=sys.stderr)
         return 2
-    figures = not (args.no_figures or args.random_deadzones)
-    controllers = args.controller or (RANDOM_CONTROLLERS if args.random_deadzones else CONTROLLERS)
+    figures = not (args.no_figures or random_runs)
+    controllers = args.controller or (RANDOM_CONTROLLERS if random_runs else CONTROLLERS)
     rows: List[Dict[str, object]] = []
     every_trace: Dict[str, Dict[str, np.ndarray]] = {}
     for scenario in scenarios:
@@ -237,7 +280,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             rows.append(row(scenario, name, rate, args.duration, result))
             label = row_name(scenario, name)
             traces[label] = result.trace
-            if not args.random_deadzones:
+            if not random_runs:
                 every_trace[f'{scenario.name}/{label}'] = result.trace
             print(f'  {scenario.name:18s} {name:26s} {time.perf_counter() - started:6.2f} s'
                   + ('  DIVERGED at t = %.3f s' % result.metrics['diverged_at']
@@ -246,16 +289,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             _figures(scenario.name, traces, args.out)
     write_outputs(rows, every_trace, args.out)
     print(format_table(rows))
-    if args.random_deadzones:
+    if random_runs:
         summary = summarize(rows)
         (args.out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
-        print(f'\n{args.random_deadzones} random dead-zones, seed {args.seed}; within_bars: '
+        what = 'dead-zones' if args.random_deadzones else f'{RANDOM_JOINT} joints'
+        print(f'\n{random_runs} random {what}, seed {args.seed}; within_bars: '
               + ', '.join(f'{k} <= {v:g}' for k, v in RANDOM_BARS.items()) + '\n')
         print(format_summary(summary))
     print(f'\nwrote {args.out / "study.json"}, {args.out / "study.csv"}'
           + (f', {args.out / STUDY_TRACES} and figures in {args.out}/' if figures else
              f', {args.out / STUDY_TRACES}' if every_trace else '')
-          + (f', {args.out / "summary.json"}' if args.random_deadzones else ''))
+          + (f', {args.out / "summary.json"}' if random_runs else ''))
     return 0
 
 

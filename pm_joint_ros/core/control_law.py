@@ -25,13 +25,18 @@
 The weight laws are integrated with forward Euler over one control period. The law
 ``adaptive_inverse`` replaces NN2 by an adaptive inverse of the dead-zone (deadzone_inverse.py):
 ``u = DI_hat(u_dc + u_dr)``, reported as ``u_dl = u_dc + u_dr - u`` so that (10) still holds.
+
+Command limit (docs/actuator_sensor.md): with ``command_limit`` U > 0 the command (10) is clipped
+to [-U, U] and every adaptation's gradient term is scaled by the fraction of the command that
+reaches the valve, ``sigma = min(1, U / |u|)`` (leakages unchanged): the anti-windup. With U = 0
+nothing changes (sigma = 1 exactly, no clipping).
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 from enum import Enum
-from typing import Dict, NamedTuple, Optional
+from typing import Dict, NamedTuple, Optional, Tuple
 
 import numpy as np
 
@@ -116,6 +121,17 @@ PRESETS: Dict[str, Gains] = {
     # gain T b0 m q (K_r + zeta p^2 / alpha) below 2 on Case 2 with slopes up to 1.5 (C3 of
     # docs/compensator.md; alpha = 0.1 chatters on one of the 40 random dead-zones)
     'inverse': Gains(alpha=0.12),
+    # for adaptive_inverse behind a valve whose range the controller knows (command_limit > 0):
+    # inverse with I_zeta = 0.01. In steady state zeta's gradient is ~4e-5 (r ~ 3e-4), so the
+    # loop runs on the zeta the saturated start leaves, and 0.05 leaks it away (0.005 / s): on the
+    # 20 random physical joints 19 of 20 within 2e-4 rad instead of 17 (docs/actuator_sensor.md)
+    'inverse_valve': Gains(alpha=0.12, leak_zeta=0.01),
+    # for adaptive_inverse on an encoder without a velocity sensor (velocity_source: observer):
+    # inverse_valve with a slower branch choice, tau = 0.2 s (the observer's quantization noise
+    # in the desired output is amplified ~70x by the branch switch while the output crosses 0:
+    # 24 of Case 2's 36 V/s); with I_zeta = 0.05 zeta leaks from 1.9 to 1.0 in 130 s and the
+    # loop drifts into chatter
+    'inverse_observer': Gains(alpha=0.12, leak_zeta=0.01, branch_filter=0.2),
 }
 
 
@@ -156,7 +172,13 @@ class NetworkStructure:
 
 
 class ControlOutput(NamedTuple):
-    """One control step: the command and the terms that make it up."""
+    """One control step: the command and the terms that make it up.
+
+    ``u`` is the published command, within the command limit. ``sigma = u / u_wanted`` is the
+    fraction of the law's unclipped command (10) that is published (1 when not clipped); when it
+    is below 1, (10) holds for ``u / sigma``. ``v_hat``: the output the law expects the
+    actuator to give for ``u``; NaN means ``(u_dc + u_dr) sigma`` (the intended output, clipped).
+    """
 
     u: float
     e1: float
@@ -166,6 +188,39 @@ class ControlOutput(NamedTuple):
     u_dl: float
     u_dr: float
     g_hat: float
+    sigma: float = 1.0
+    v_hat: float = math.nan
+
+
+@dataclass(frozen=True)
+class LawLimits:
+    """What bounds the law: the valve's range it knows, and the robust gain's prior bound."""
+
+    command_limit: float = parameter(0.0, "The valve's command range: every law publishes "
+                                     '|u| <= command_limit and scales its adaptation by the part '
+                                     'of the command the limit passes (anti-windup); 0 means '
+                                     'none', unit='V', low=0.0, high=1e6)
+    zeta_max: float = parameter(0.0, 'Prior upper bound of the robust gain zeta of (23): zeta is '
+                                'projected onto zeta <= zeta_max, which keeps the sampled robust '
+                                "loop's gain T b0 m q (K_r + zeta p^2 / alpha) below 2 after a "
+                                'saturated start; 0 means none', low=0.0, high=1e6)
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+
+    @property
+    def command_range(self) -> Optional[Tuple[float, float]]:
+        """(-U, U) for a command limit U > 0; None without one."""
+        return (-self.command_limit, self.command_limit) if self.command_limit > 0.0 else None
+
+
+def saturation(u: float, low: float, high: float) -> Tuple[float, float]:
+    """(clip(u, low, high), sigma): sigma = clipped / u, the anti-windup scale (1 inside)."""
+    if u > high:
+        return high, high / u
+    if u < low:
+        return low, low / u
+    return u, 1.0
 
 
 class AdaptiveController:
@@ -174,10 +229,16 @@ class AdaptiveController:
     def __init__(self, gains: Gains = PRESETS['default'],
                  structure: NetworkStructure = NetworkStructure(),
                  law: Law = Law.ADAPTIVE_NN,
-                 inverse_bounds: InverseBounds = InverseBounds()) -> None:
+                 inverse_bounds: InverseBounds = InverseBounds(),
+                 limits: LawLimits = LawLimits()) -> None:
         self.gains = gains
         self.structure = structure
         self.law = Law(law)
+        # the prior bound of zeta (none: inf); the command's range, None without a limit (the
+        # law wrapped by the oracle gets the range of the actuator's output instead)
+        self.zeta_max = limits.zeta_max if limits.zeta_max > 0.0 else math.inf
+        self.limits = limits
+        self.command_range: Optional[Tuple[float, float]] = limits.command_range
         self.inverse = AdaptiveDeadZoneInverse(inverse_bounds) \
             if self.law is Law.ADAPTIVE_INVERSE else None
         self.reset()
@@ -220,8 +281,12 @@ class AdaptiveController:
                     and np.isfinite(self.w_b).all() and math.isfinite(self.zeta)
                     and (self.inverse is None or self.inverse.finite()))
 
-    def step(self, y1: float, y2: float, ref: ReferenceSample, dt: float) -> ControlOutput:
-        """Compute u from the state sampled now, then advance the weight laws by dt."""
+    def step(self, y1: float, y2: float, ref: ReferenceSample, dt: float,
+             r_inverse: Optional[float] = None) -> ControlOutput:
+        """Compute u from the state sampled now, then advance the weight laws by dt.
+
+        ``r_inverse``: the filtered error the inverse's update learns from, if not r itself.
+        """
         g = self.gains
         e1 = y1 - ref.position
         e2 = y2 - ref.velocity
@@ -229,7 +294,10 @@ class AdaptiveController:
         y_d = -ref.acceleration + g.k * e2                                  # (8)
         if not self.adapts:
             u = -y_d - g.feedback_gain * r
-            return ControlOutput(u, e1, e2, r, u, 0.0, 0.0, 0.0)
+            if self.command_range is None:
+                return ControlOutput(u, e1, e2, r, u, 0.0, 0.0, 0.0)
+            u_sat, sigma = saturation(u, *self.command_range)
+            return ControlOutput(u_sat, e1, e2, r, u, 0.0, 0.0, 0.0, sigma)
 
         # NN1: g_hat = V_a^T Psi(W_a^T Y1)
         y_in1 = self._y1
@@ -269,24 +337,35 @@ class AdaptiveController:
             v_desired = u_dc + u_dr
             shaping = g.inverse
             u_dl = v_desired - self.inverse.command(v_desired, shaping, dt)
-            self.inverse.update(r, shaping, dt)
         u = u_dc - u_dl + u_dr                                              # (10)
+        sigma = 1.0
+        if self.command_range is not None:
+            u, sigma = saturation(u, *self.command_range)
+        # the adaptations learn from r sigma, the part of the command the valve passes
+        # (anti-windup; r itself when nothing is clipped, so the unlimited law is unchanged)
+        r_a = r if sigma == 1.0 else r * sigma
+        v_hat = math.nan
+        if self.inverse is not None:
+            v_hat = self.inverse.output_estimate(u)         # before the update, as u was made
+            self.inverse.update(r_a if r_inverse is None else r_inverse * sigma, shaping, dt)
 
         # weight laws, forward Euler over dt: w += dt gamma (r (...) - I w), written as
         # w (1 - dt gamma I) + dt gamma r (...) to spend fewer array operations
         self.v_a *= 1.0 - dt * g.rate_va * g.leak_va                       # (14)
-        self.v_a += (dt * g.rate_va * r) * psi_a
+        self.v_a += (dt * g.rate_va * r_a) * psi_a
         if self.compensates:
             ds = s_b * (1.0 - s_b)                  # Psi_b' = [diag(ds); 0]
             grad_wb = v_b[:-1] * ds                 # V_b^T Psi_b', from V_b before (17)
-            step_vb = dt * g.rate_vb * r
+            step_vb = dt * g.rate_vb * r_a
             v_b *= 1.0 - dt * g.rate_vb * g.leak_vb                        # (17)
             v_b += step_vb * psi_b
             v_b[:-1] -= step_vb * (ds * z_b)        # - Psi_b' W_b^T Y2
             w_b *= 1.0 - dt * g.rate_wb * g.leak_wb                        # (18)
-            w_b += ((dt * g.rate_wb * r) * y_in2)[:, None] * grad_wb       # Y2 V_b^T Psi_b'
-        self.zeta += dt * g.rate_zeta * (r * p * th - g.leak_zeta * self.zeta)  # (23)
-        return ControlOutput(u, e1, e2, r, u_dc, u_dl, u_dr, g_hat)
+            w_b += ((dt * g.rate_wb * r_a) * y_in2)[:, None] * grad_wb     # Y2 V_b^T Psi_b'
+        self.zeta += dt * g.rate_zeta * (r_a * p * th - g.leak_zeta * self.zeta)  # (23)
+        if self.zeta > self.zeta_max:                   # projection onto the prior bound
+            self.zeta = self.zeta_max
+        return ControlOutput(u, e1, e2, r, u_dc, u_dl, u_dr, g_hat, sigma, v_hat)
 
 
 class OracleInverse:
@@ -303,6 +382,12 @@ class OracleInverse:
             raise ValueError('the oracle wraps the nn_no_compensator law')
         self.controller = controller
         self.deadzone = deadzone
+        # with a command limit U the wrapped law is limited to the outputs [D(-U), D(U)] the
+        # valve can reach, so that its anti-windup sees what the limit does to the output
+        self.command_range = controller.command_range
+        if self.command_range is not None:
+            controller.command_range = (deadzone.output(self.command_range[0]),
+                                        deadzone.output(self.command_range[1]))
 
     def norms(self) -> Dict[str, Optional[float]]:
         return self.controller.norms()
@@ -310,4 +395,6 @@ class OracleInverse:
     def step(self, y1: float, y2: float, ref: ReferenceSample, dt: float) -> ControlOutput:
         out = self.controller.step(y1, y2, ref, dt)
         u = self.deadzone.inverse(out.u)
-        return out._replace(u=u, u_dl=out.u - u)
+        if self.command_range is not None:          # only rounding can put it beyond the limit
+            u = min(max(u, self.command_range[0]), self.command_range[1])
+        return out._replace(u=u, u_dl=out.u - u, v_hat=self.deadzone.output(u))

@@ -66,6 +66,11 @@ class InverseBounds:
     breakpoint_max: float = parameter(20.0, 'adaptive_inverse: prior bound of |b1|, |b2| '
                                       '(projection; fixed once started)', unit='V', low=0.0,
                                       high=1e4, name='inverse_breakpoint_max')
+    # not a bound: a fixed setting of the update, taken from the scenario file like the bounds
+    update_margin: float = parameter(0.0, 'adaptive_inverse: the estimate learns only where the '
+                                     'branch switch s is below the margin or above 1 - margin '
+                                     '(inside the switch its error model does not hold); 0: '
+                                     'always', low=0.0, high=0.49, name='inverse_update_margin')
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -96,6 +101,7 @@ class AdaptiveDeadZoneInverse:
         self.phi = np.zeros(4)
         self.psi = np.zeros(4)
         self.v_filtered = 0.0
+        self.blend = 0.5
         self.reset()
 
     def reset(self) -> None:
@@ -103,6 +109,7 @@ class AdaptiveDeadZoneInverse:
         self.phi[:] = (0.0, self._low[1], 0.0, self._low[3])
         self.psi[:] = 0.0
         self.v_filtered = 0.0
+        self.blend = 0.5
 
     def finite(self) -> bool:
         return bool(np.isfinite(self.phi).all() and math.isfinite(self.v_filtered))
@@ -111,12 +118,29 @@ class AdaptiveDeadZoneInverse:
         """u = phi^T psi(v): the input the estimated dead-zone turns into the output v."""
         self.v_filtered += min(dt / gains.branch_filter, 1.0) * (v - self.v_filtered)
         s = 0.5 * (1.0 + math.tanh(self.v_filtered / gains.smoothing))
+        self.blend = s
         psi = self.psi
         psi[0], psi[1], psi[2], psi[3] = s, s * v, 1.0 - s, (1.0 - s) * v
         return float(np.dot(self.phi, psi))
 
+    def output_estimate(self, u: float) -> float:
+        """D_hat(u): the output of the estimated dead-zone for the command u (for the observer)."""
+        b_r, q_r, b_l, q_l = self.phi
+        if u > b_r:
+            return (u - b_r) / q_r
+        if u < b_l:
+            return (u - b_l) / q_l
+        return 0.0
+
     def update(self, r: float, gains: InverseGains, dt: float) -> None:
-        """phi <- Proj(phi - dt Gamma r psi / n), psi of the last command (forward Euler)."""
+        """phi <- Proj(phi - dt Gamma r psi / n), psi of the last command (forward Euler).
+
+        With ``update_margin`` > 0, phi is held while the last command's blend s is within
+        (margin, 1 - margin): there the branch is not clear.
+        """
+        margin = self.bounds.update_margin
+        if margin > 0.0 and margin < self.blend < 1.0 - margin:
+            return
         scale = dt * r / (1.0 + (r / gains.normalization) ** 2)
         step_b, step_q = scale * gains.rate_breakpoint, scale * gains.rate_slope
         psi = self.psi

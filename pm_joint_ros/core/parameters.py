@@ -27,13 +27,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Dict, Mapping, Sequence, Tuple
 
-from .control_law import PRESETS, AdaptiveController, Gains, Law, NetworkStructure
+from .control_law import PRESETS, AdaptiveController, Gains, Law, LawLimits, NetworkStructure
 from .deadzone import Actuator, DeadZone
 from .deadzone_inverse import InverseBounds
 from .model import Disturbance, MusclePair, NormalizedPlant, PhysicalPlant
+from .observer import ObserverSettings, StateEstimatingController
 from .parameter_fields import (ParameterError, ParameterSpec, Value, build, check_fields,
                                parameter, specs_of)
 from .reference import Reference, ReferenceParameters
+from .sensor import SensorModel
 from .simulation import PlantSetup
 
 
@@ -53,8 +55,11 @@ class ControllerOptions:
                          '(nn_no_compensator followed by an adaptive dead-zone inverse)',
                          choices=tuple(x.value for x in Law))
     preset: str = parameter('default', 'Gain preset: paper (Sec. IV as printed), default '
-                            '(alpha = 0.1, positive leakages) or inverse (the default with '
-                            'alpha = 0.12, for adaptive_inverse)', choices=tuple(PRESETS))
+                            '(alpha = 0.1, positive leakages), inverse (the default with '
+                            'alpha = 0.12, for adaptive_inverse), inverse_valve (inverse with '
+                            'leak_zeta 0.01, behind a valve limit) or inverse_observer '
+                            '(inverse_valve with branch_filter 0.2, with velocity_source '
+                            'observer)', choices=tuple(PRESETS))
     state_timeout: float = parameter(0.5, 'Time (of the node clock) without a valid '
                                      'joint_states after which the controller stops commanding '
                                      '(publishes 0 V once); 0 disables', unit='s', low=0.0,
@@ -95,9 +100,10 @@ class PlantOptions:
 
 
 # Each node's parameters are the fields of these classes, in this order.
-CONTROLLER_CLASSES = (ControllerOptions, Gains, NetworkStructure, InverseBounds,
-                      ReferenceParameters)
-PLANT_CLASSES = (PlantOptions, NormalizedPlant, MusclePair, DeadZone, Actuator, Disturbance)
+CONTROLLER_CLASSES = (ControllerOptions, Gains, NetworkStructure, InverseBounds, LawLimits,
+                      ObserverSettings, ReferenceParameters)
+PLANT_CLASSES = (PlantOptions, NormalizedPlant, MusclePair, DeadZone, Actuator, Disturbance,
+                 SensorModel)
 CONTROLLER_PARAMETERS: Tuple[ParameterSpec, ...] = specs_of(*CONTROLLER_CLASSES)
 PLANT_PARAMETERS: Tuple[ParameterSpec, ...] = specs_of(*PLANT_CLASSES)
 SPECS: Dict[str, Tuple[ParameterSpec, ...]] = {'plant': PLANT_PARAMETERS,
@@ -142,10 +148,17 @@ def build_gains(values: Mapping[str, Value]) -> Gains:
 
 
 def build_controller(values: Mapping[str, Value]) -> AdaptiveController:
+    """The control law alone, fed the state as given (see build_estimating_controller)."""
     return AdaptiveController(gains=build_gains(values),
                               structure=build(NetworkStructure, values),
                               law=Law(build_controller_options(values).law),
-                              inverse_bounds=build(InverseBounds, values))
+                              inverse_bounds=build(InverseBounds, values),
+                              limits=build(LawLimits, values))
+
+
+def build_estimating_controller(values: Mapping[str, Value], law) -> StateEstimatingController:
+    """``law`` fed the controller's view of the state: velocity_source and its observer."""
+    return StateEstimatingController(law, build(ObserverSettings, values))
 
 
 def build_reference(values: Mapping[str, Value]) -> Reference:
@@ -169,4 +182,5 @@ def build_plant(values: Mapping[str, Value]) -> PlantSetup:
         plant = build(NormalizedPlant, values, disturbance=disturbance)
     return PlantSetup(plant=plant, actuator=build_actuator(values),
                       initial_state=(options.initial_position, options.initial_velocity),
-                      integration_step=options.integration_step)
+                      integration_step=options.integration_step,
+                      sensor=build(SensorModel, values))

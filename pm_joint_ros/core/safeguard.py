@@ -20,8 +20,10 @@ to their initial values and the ``pd`` law, which has no state to lose, gives th
 from __future__ import annotations
 
 import math
+from typing import Optional
 
-from .control_law import AdaptiveController, ControlOutput, Law
+from .control_law import AdaptiveController, ControlOutput, Gains, Law
+from .deadzone_inverse import AdaptiveDeadZoneInverse
 from .reference import ReferenceSample
 
 
@@ -32,11 +34,23 @@ class SafeguardedController:
         self.adaptive = adaptive
         self.numeric_resets = 0
 
-    def step(self, y1: float, y2: float, ref: ReferenceSample, dt: float) -> ControlOutput:
-        out = self.adaptive.step(y1, y2, ref, dt)
+    @property
+    def gains(self) -> Gains:
+        return self.adaptive.gains
+
+    @property
+    def inverse(self) -> Optional[AdaptiveDeadZoneInverse]:
+        return self.adaptive.inverse
+
+    def norms(self):
+        return self.adaptive.norms()
+
+    def step(self, y1: float, y2: float, ref: ReferenceSample, dt: float,
+             r_inverse: Optional[float] = None) -> ControlOutput:
+        out = self.adaptive.step(y1, y2, ref, dt, r_inverse)
         if math.isfinite(out.u) and self.adaptive.weights_finite():
             return out
         self.adaptive.reset()
         self.numeric_resets += 1
         return AdaptiveController(gains=self.adaptive.gains, structure=self.adaptive.structure,
-                                  law=Law.PD).step(y1, y2, ref, dt)
+                                  law=Law.PD, limits=self.adaptive.limits).step(y1, y2, ref, dt)

@@ -17,6 +17,9 @@
 The ROS nodes call the very same step functions (``AdaptiveController.step``,
 ``Actuator.output``, ``model.advance``) at the same instants, so a lockstep SIL run
 reproduces this simulation.
+
+The controller sees the sensor's measurement (``Sensor.measure``, plant side; the exact sensor
+passes the true state); the trace and every metric use the true state.
 """
 from __future__ import annotations
 
@@ -30,14 +33,17 @@ from .control_law import AdaptiveController, OracleInverse
 from .deadzone import Actuator
 from .metrics import compute_metrics
 from .model import PhysicalPlant, Plant, State, advance
+from .observer import StateEstimatingController
 from .reference import Reference
+from .sensor import Sensor, SensorModel
 
-Controller = Union[AdaptiveController, OracleInverse]
+Controller = Union[AdaptiveController, OracleInverse, StateEstimatingController]
 
 DIVERGENCE_LIMIT = 1e6   # |state|, |u| or a weight norm beyond this counts as diverged
 
+# y1, y2, e1: the true state and error; y1_measured: the angle the controller was given
 TRACE_KEYS = ('t', 'y1', 'y2', 'theta_d', 'dtheta_d', 'e1', 'u', 'v', 'r',
-              'u_dc', 'u_dl', 'u_dr', 'g_hat')
+              'u_dc', 'u_dl', 'u_dr', 'g_hat', 'y1_measured', 'sigma')
 NORM_KEYS = ('norm_Va', 'norm_Vb', 'norm_Wb', 'zeta')
 ADAPTIVE_STATE_EVERY = 100   # control steps between samples of the adaptive state
 
@@ -62,6 +68,7 @@ class PlantSetup:
     actuator: Actuator
     initial_state: State
     integration_step: float      # s, the largest RK4 step
+    sensor: SensorModel = SensorModel()     # exact: joint_states carries the true state
 
 
 @dataclass
@@ -91,15 +98,18 @@ def simulate(setup: PlantSetup, controller: Controller, reference: Reference,
     clamped = 0
     diverged_at: Optional[float] = None
     adaptive: Dict[str, list] = {key: [] for key in ('t',) + NORM_KEYS}
+    sensor = Sensor(setup.sensor)
     done = 0
     with np.errstate(over='ignore', invalid='ignore'):
         for k in range(steps):
             t = control_instant(k, period)
             ref = reference.sample(t)
-            out = controller.step(state[0], state[1], ref, dt)
+            measured = sensor.measure(state[0], state[1])
+            out = controller.step(measured.position, measured.velocity, ref, dt)
             v = setup.actuator.output(out.u)
-            row = (t, state[0], state[1], ref.position, ref.velocity, out.e1, out.u, v, out.r,
-                   out.u_dc, out.u_dl, out.u_dr, out.g_hat)
+            row = (t, state[0], state[1], ref.position, ref.velocity, state[0] - ref.position,
+                   out.u, v, out.r, out.u_dc, out.u_dl, out.u_dr, out.g_hat, measured.position,
+                   out.sigma)
             if not all(math.isfinite(x) and abs(x) < divergence_limit for x in row):
                 diverged_at = t
                 break

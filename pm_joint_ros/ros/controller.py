@@ -26,7 +26,8 @@ joint_trajectory_controller takes it (``core/trajectory.py``); a refused one lea
 
 The control law is evaluated at the state's own stamp (relative to the first state served), so
 the reference and the error refer to the instant the state was sampled. In wall-clock time the
-timer serves the newest state, each once; under simulated time each state is served as it
+timer commands on every tick, from the newest state (held, at the tick's time, when no new one
+came); under simulated time each state is served as it
 arrives, its stamp being the instant the plant's clock stands at: that is the controller's half of
 the lockstep (the plant waits for each command), with no timer tick per step.
 """
@@ -46,7 +47,8 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_controller,
-                               build_controller_options, build_gains, build_reference)
+                               build_controller_options, build_estimating_controller,
+                               build_gains, build_reference)
 from ..core.safeguard import SafeguardedController
 from ..core.simulation import period_ns
 from ..core.trajectory import TrajectoryError, TrajectoryReference
@@ -60,7 +62,7 @@ from .parameters import declare, on_change
 WARN_EVERY = 2.0   # s between repeated warnings of one kind
 SIM_TIMEOUT_CHECK = 0.1   # s of simulated time between looks for a state time-out
 
-StampedState = Tuple[int, float, float]   # stamp (ns), position, velocity
+StampedState = Tuple[int, float, Optional[float]]   # stamp (ns), position, velocity or None
 
 
 class ControllerNode(Node):
@@ -71,7 +73,9 @@ class ControllerNode(Node):
         self.values = declare(self, CONTROLLER_PARAMETERS,
                               shared=[s.name for s in PLANT_PARAMETERS])
         self.options = build_controller_options(self.values)
-        self.controller = SafeguardedController(build_controller(self.values))
+        self.safeguard = SafeguardedController(build_controller(self.values))
+        # the law behind the controller's view of the state (measured velocity, or observer)
+        self.controller = build_estimating_controller(self.values, self.safeguard)
         self.reference = build_reference(self.values)
         self.period_ns = period_ns(self.options.control_rate)
         self.dt = self.period_ns / 1e9
@@ -109,7 +113,7 @@ class ControllerNode(Node):
     @property
     def adaptive(self):
         """The control law with its adaptive state."""
-        return self.controller.adaptive
+        return self.safeguard.adaptive
 
     @staticmethod
     def _check_changes(values) -> None:
@@ -123,9 +127,11 @@ class ControllerNode(Node):
 
     def on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self.adaptive.reset()
+        self.controller.reset()
         self.counters['resets'] += 1
         response.success = True
-        response.message = 'adaptive weights and zeta set back to their initial values'
+        response.message = ('adaptive weights, zeta and the observer set back to their initial '
+                            'values')
         self.get_logger().info(response.message)
         self.publish_diagnostics()
         return response
@@ -153,6 +159,8 @@ class ControllerNode(Node):
 
     def on_joint_states(self, msg: JointState) -> None:
         joint, why = read_joint(msg)
+        if joint is not None and joint[1] is None and self.controller.needs_velocity:
+            joint, why = None, "no velocity, and velocity_source is 'measured'"
         if joint is None:
             self.counters['ignored_states'] += 1
             self.get_logger().warning(f'ignored joint_states: {why} '
@@ -168,11 +176,18 @@ class ControllerNode(Node):
             self.serve(self.latest)
 
     def on_tick(self) -> None:
-        """Wall-clock time: serve the newest state, each once (a repeat would adapt twice)."""
-        if self._state_timed_out():
+        """Wall-clock time: a command on every tick, from the newest state.
+
+        A state not served yet is evaluated at its own stamp. When none came since the last tick,
+        the newest is held, as a sampled controller behind a slower sensor sees it: the law runs
+        on it again at the tick's time, so the reference moves on and the command follows.
+        """
+        if self._state_timed_out() or self.latest is None:
             return
-        if self.latest is not None and self.latest[0] > self.served_ns:
+        if self.latest[0] > self.served_ns:
             self.serve(self.latest)
+        else:
+            self.serve(self.latest, at_ns=self.get_clock().now().nanoseconds)
 
     def _state_timed_out(self) -> bool:
         """No valid state for state_timeout: publish 0 V once, warn once, and wait."""
@@ -190,18 +205,18 @@ class ControllerNode(Node):
         self.publish_diagnostics()
         return True
 
-    def serve(self, state: StampedState) -> None:
-        """Run the law on one sampled state and publish its outputs."""
+    def serve(self, state: StampedState, at_ns: Optional[int] = None) -> None:
+        """Run the law on one sampled state, at its stamp or ``at_ns``, and publish its outputs."""
         stamp_ns, y1, y2 = state
         if self.start_ns is None:
             self.start_ns = 0 if self.sim_time else stamp_ns
         self.served_ns = stamp_ns
-        t = (stamp_ns - self.start_ns) / 1e9
+        t = ((stamp_ns if at_ns is None else at_ns) - self.start_ns) / 1e9
         ref = self.reference.sample(t)
-        resets = self.controller.numeric_resets
+        resets = self.safeguard.numeric_resets
         out = self.controller.step(y1, y2, ref, self.dt)
-        if self.controller.numeric_resets != resets:
-            self.counters['numeric_resets'] = self.controller.numeric_resets
+        if self.safeguard.numeric_resets != resets:
+            self.counters['numeric_resets'] = self.safeguard.numeric_resets
             self.get_logger().error('the adaptive state became non-finite: weights reset, pd law '
                                     'used for this step', throttle_duration_sec=WARN_EVERY)
         self.command_pub.publish(Float64(data=out.u))

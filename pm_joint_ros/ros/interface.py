@@ -32,6 +32,8 @@ from ..core.trajectory import TrajectoryPoint
 
 JOINT_NAME = 'pm_joint'
 JOINT_STATES = 'joint_states'
+# The true state, beside the sensor's measurement on joint_states, when the sensor is not exact
+TRUE_JOINT_STATES = 'true_joint_states'
 VOLTAGE_COMMAND = 'voltage_command'
 ACTUATOR_OUTPUT = 'actuator_output'
 REFERENCE = 'reference'
@@ -64,28 +66,34 @@ def keep_discovery_local() -> None:
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
 
-def joint_state(stamp, position: float, velocity: float, effort: float) -> JointState:
+def joint_state(stamp, position: float, velocity: Optional[float], effort: float) -> JointState:
+    """``pm_joint``'s state; velocity None: an empty velocity array (no velocity sensor)."""
     msg = JointState()
     msg.header.stamp = stamp
     msg.name = [JOINT_NAME]
     msg.position = [position]
-    msg.velocity = [velocity]
+    msg.velocity = [] if velocity is None else [velocity]
     msg.effort = [effort]
     return msg
 
 
-def read_joint(msg: JointState) -> Tuple[Optional[Tuple[float, float, float]], str]:
-    """(position, velocity, effort) of ``pm_joint`` in ``msg``, or None and why not."""
+def read_joint(msg: JointState) -> Tuple[Optional[Tuple[float, Optional[float], float]], str]:
+    """(position, velocity, effort) of ``pm_joint`` in ``msg``, or None and why not.
+
+    The velocity is None when the message has none: sensor_msgs/JointState leaves an array empty
+    for a quantity the joint does not measure.
+    """
     names = list(msg.name)
     if JOINT_NAME not in names:
         return None, f"no joint '{JOINT_NAME}' in {names}"
     i = names.index(JOINT_NAME)
-    if len(msg.position) <= i or len(msg.velocity) <= i:
+    if len(msg.position) <= i or (len(msg.velocity) <= i and len(msg.velocity) != 0):
         return None, (f'{len(names)} names but {len(msg.position)} positions and '
                       f'{len(msg.velocity)} velocities')
     effort = msg.effort[i] if len(msg.effort) > i else math.nan
-    position, velocity = msg.position[i], msg.velocity[i]
-    if not (math.isfinite(position) and math.isfinite(velocity)):
+    position = msg.position[i]
+    velocity = msg.velocity[i] if len(msg.velocity) else None
+    if not (math.isfinite(position) and (velocity is None or math.isfinite(velocity))):
         return None, f'non-finite state ({position}, {velocity})'
     return (position, velocity, effort), ''
 

@@ -39,10 +39,11 @@ from ..core.model import advance
 from ..core.model import PhysicalPlant
 from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_plant,
                                build_plant_options)
+from ..core.sensor import Sensor
 from ..core.simulation import period_ns
 from .interface import (ACTUATOR_OUTPUT, CLOCK, DIAGNOSTICS, DIAGNOSTICS_PERIOD, JOINT_STATES,
-                        LATEST_QOS, STREAM_QOS, VOLTAGE_COMMAND, diagnostics, joint_state,
-                        quiet_publisher)
+                        LATEST_QOS, STREAM_QOS, TRUE_JOINT_STATES, VOLTAGE_COMMAND, diagnostics,
+                        joint_state, quiet_publisher)
 from .node_main import run_node
 from .parameters import declare, on_change
 
@@ -64,6 +65,8 @@ class PlantNode(Node):
         self.sim_mode = self.options.time_mode == 'sim'
         self.period_ns = period_ns(self.options.control_rate)
         self.state = self.setup.initial_state
+        self.sensor = Sensor(self.setup.sensor)
+        self.measurement = self.sensor.measure(*self.state)    # of the state now, once each
         self.t_ns = 0                       # simulated time since start
         self.output = self.setup.actuator.output(0.0)
         self.counters = {'refused_commands': 0, 'clipped_commands': 0, 'command_timeouts': 0,
@@ -76,6 +79,10 @@ class PlantNode(Node):
         self.state_pub = quiet_publisher(self, JointState, JOINT_STATES, STREAM_QOS)
         self.output_pub = quiet_publisher(self, Float64, ACTUATOR_OUTPUT, STREAM_QOS)
         self.diagnostics_pub = quiet_publisher(self, DiagnosticArray, DIAGNOSTICS, 10)
+        # the true state beside the measurement, for metrics and recordings (not with an exact
+        # sensor: joint_states is the truth then)
+        self.truth_pub = None if self.setup.sensor.exact else \
+            quiet_publisher(self, JointState, TRUE_JOINT_STATES, STREAM_QOS)
         self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics, clock=self.steady)
         self.create_subscription(Float64, VOLTAGE_COMMAND, self.on_command, LATEST_QOS)
         on_change(self, PLANT_PARAMETERS, self.values, check=build_plant,
@@ -143,6 +150,7 @@ class PlantNode(Node):
         self.state = advance(self.setup.plant, self.state, self.output, self.t_ns / 1e9,
                              self.period_ns / 1e9, self.setup.integration_step)
         self.t_ns += self.period_ns
+        self.measurement = self.sensor.measure(*self.state)
         rtf = self.options.real_time_factor
         if rtf > 0.0:
             self.pending = self.wall_start.nanoseconds + int(self.t_ns / rtf)
@@ -176,9 +184,16 @@ class PlantNode(Node):
         stamp = Time(nanoseconds=self.t_ns).to_msg()
         self.waiting_since = self.steady.now()
         self.awaiting_command = True
-        self.state_pub.publish(joint_state(stamp, self.state[0], self.state[1],
-                                           self.setup.plant.drive(self.state[0], self.output)))
+        self._publish_joint(stamp)
         self.clock_pub.publish(ClockMsg(clock=stamp))
+
+    def _publish_joint(self, stamp) -> None:
+        """joint_states with the measurement (and true_joint_states with the truth)."""
+        effort = self.setup.plant.drive(self.state[0], self.output)
+        self.state_pub.publish(joint_state(stamp, self.measurement.position,
+                                           self.measurement.velocity, effort))
+        if self.truth_pub is not None:
+            self.truth_pub.publish(joint_state(stamp, self.state[0], self.state[1], effort))
 
     # wall-clock time --------------------------------------------------------------------
     def on_wall_timer(self) -> None:
@@ -197,9 +212,8 @@ class PlantNode(Node):
             self.state = advance(self.setup.plant, self.state, self.output, self.t_ns / 1e9,
                                  elapsed, self.setup.integration_step)
             self.t_ns += int(elapsed * 1e9)
-        self.state_pub.publish(joint_state(self.get_clock().now().to_msg(), self.state[0],
-                                           self.state[1],
-                                           self.setup.plant.drive(self.state[0], self.output)))
+        self.measurement = self.sensor.measure(*self.state)
+        self._publish_joint(self.get_clock().now().to_msg())
 
     def publish_diagnostics(self) -> None:
         problem = 'no voltage_command: applying 0 V' if self.timed_out else ''

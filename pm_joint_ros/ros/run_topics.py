@@ -29,11 +29,12 @@ from std_msgs.msg import Float64, Float64MultiArray
 
 from ..core.run_samples import RunSamples
 from .interface import (ACTUATOR_OUTPUT, CLOCK, CONTROLLER_STATE, JOINT_STATES, REFERENCE,
-                        VOLTAGE_COMMAND, read_joint)
+                        TRUE_JOINT_STATES, VOLTAGE_COMMAND, read_joint)
 
 # Every topic of docs/design.md §7 with its message type: what the recorder records by default.
 RUN_TOPIC_TYPES: Dict[str, Type] = {
-    JOINT_STATES: JointState, VOLTAGE_COMMAND: Float64, ACTUATOR_OUTPUT: Float64,
+    JOINT_STATES: JointState, TRUE_JOINT_STATES: JointState, VOLTAGE_COMMAND: Float64,
+    ACTUATOR_OUTPUT: Float64,
     REFERENCE: JointState, CONTROLLER_STATE: Float64MultiArray, CLOCK: Clock,
 }
 
@@ -49,10 +50,12 @@ class RunCollector:
     def __init__(self, lockstep: bool = False) -> None:
         self.samples = RunSamples(lockstep=lockstep)
         self.counts: Counter = Counter()
+        self.truth = False     # true_joint_states seen: the metrics use it, not joint_states
 
     def handlers(self) -> Dict[str, Tuple[Type, Callable]]:
         """Topic (relative name) -> (message type, callback) of every topic the metrics need."""
         return {JOINT_STATES: (JointState, self.on_state),
+                TRUE_JOINT_STATES: (JointState, self.on_true_state),
                 REFERENCE: (JointState, self.on_reference),
                 VOLTAGE_COMMAND: (Float64, self.on_command),
                 ACTUATOR_OUTPUT: (Float64, self.on_output),
@@ -60,6 +63,18 @@ class RunCollector:
 
     def on_state(self, msg: JointState) -> None:
         self.counts[JOINT_STATES] += 1
+        if not self.truth:
+            self._keep_state(msg)
+
+    def on_true_state(self, msg: JointState) -> None:
+        """The true state of a joint whose sensor is not exact: the one the metrics use."""
+        self.counts[TRUE_JOINT_STATES] += 1
+        if not self.truth:
+            self.truth = True
+            self.samples.states.clear()      # measurements kept before the first true state
+        self._keep_state(msg)
+
+    def _keep_state(self, msg: JointState) -> None:
         joint, _ = read_joint(msg)
         if joint is not None:
             self.samples.states[Time.from_msg(msg.header.stamp).nanoseconds] = joint[:2]

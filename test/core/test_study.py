@@ -24,9 +24,9 @@ def test_study_writes_one_row_per_scenario_and_controller(tmp_path, capsys):
     assert study.main(['--duration', '0.5', '--out', str(tmp_path)]) == 0
     rows = json.loads((tmp_path / 'study.json').read_text())
     pairs = {(r['scenario'], r['controller']) for r in rows}
-    assert len(rows) == len(pairs) == len(study.SCENARIOS) * len(study.CONTROLLERS) == 28
+    assert len(rows) == len(pairs) == len(study.SCENARIOS) * len(study.CONTROLLERS) == 9 * 9
     assert set(study.ROW_KEYS) == set(rows[0])
-    assert (tmp_path / 'study.csv').read_text().count('\n') == 29
+    assert (tmp_path / 'study.csv').read_text().count('\n') == 82
     assert (tmp_path / 'case2_deadzone_adaptive_nn_default.png').stat().st_size > 10_000
     assert (tmp_path / 'case2_deadzone_adaptive_nn.png').stat().st_size > 10_000
     assert '| case2_deadzone ' in capsys.readouterr().out
@@ -40,7 +40,8 @@ def test_the_files_own_controller_is_the_row_named_by_its_law_and_presets_say_so
         ('adaptive_nn', 'file'), ('adaptive_nn:default', 'preset'),
         ('adaptive_nn:paper', 'preset'), ('pd:default', 'preset'),
         ('nn_no_compensator:default', 'preset'), ('oracle_inverse:default', 'preset'),
-        ('adaptive_inverse:inverse', 'preset')]
+        ('adaptive_inverse:inverse', 'preset'), ('adaptive_inverse:inverse_valve', 'preset'),
+        ('adaptive_inverse:inverse_observer', 'preset')]
 
 
 def test_a_gain_edited_in_the_scenario_file_changes_the_files_row(tmp_path):

@@ -143,6 +143,27 @@ def test_joint_states_without_the_joint_mismatched_or_non_finite_are_ignored(dom
             probe.close()
 
 
+def test_a_state_without_velocity_is_refused_in_one_line_unless_the_controller_observes(
+        domain_id, capfd):
+    no_velocity = JointState(name=['pm_joint'], position=[0.1], velocity=[])
+    for source in ('measured', 'observer'):
+        with ros_context(domain_id, CASE1) as context:
+            probe = controller_probe(context, Parameter('velocity_source', value=source))
+            try:
+                def send():
+                    no_velocity.header.stamp = probe.node.get_clock().now().to_msg()
+                    probe.state_pub.publish(no_velocity)
+                    return probe.node.counters['ignored_states'] >= 5 or len(probe.commands) >= 5
+                assert probe.spin_until(send)
+                ignored, commanded = probe.node.counters['ignored_states'], len(probe.commands)
+            finally:
+                probe.close()
+        assert (ignored > 0, commanded > 0) == (source == 'measured', source == 'observer')
+    refusals = [line for line in capfd.readouterr().err.splitlines() if 'ignored' in line]
+    assert refusals and all("no velocity, and velocity_source is 'measured'" in line
+                            for line in refusals)
+
+
 def test_without_valid_state_the_controller_publishes_0_V_once_and_resumes(domain_id):
     with ros_context(domain_id, CASE1) as context:
         probe = controller_probe(context, Parameter('state_timeout', value=0.2))

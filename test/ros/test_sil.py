@@ -15,13 +15,16 @@
 """SIL runs over real rclpy and DDS: lockstep reproduces the offline simulation exactly."""
 import dataclasses
 import json
+import math
 
 import numpy as np
 import pytest
 import yaml
 
 from pm_joint_ros.core.control_law import PRESETS
-from pm_joint_ros.core.parameters import build_controller, build_plant, build_reference
+from pm_joint_ros.core.parameters import (build_controller, build_estimating_controller,
+                                          build_plant, build_reference)
+from pm_joint_ros.core.scenarios import load_scenario
 from pm_joint_ros.core.simulation import simulate
 from pm_joint_ros import study
 from pm_joint_ros.sil import run_sil
@@ -30,6 +33,7 @@ from ros_harness import new_domain_id
 from scenario_runs import CONFIG, scenario
 
 CASE1 = CONFIG / 'case1_deadzone.yaml'
+COUNT = 2 * math.pi / 65536     # one count of the 16-bit encoder
 
 
 def offline(name: str, duration: float):
@@ -131,3 +135,20 @@ def test_controller_node_runs_adaptive_inverse_in_lockstep_as_offline(tmp_path, 
     assert live['t'].size == 2000
     assert np.max(np.abs(live['u'] - offline['u'])) <= 1e-9
     assert np.max(np.abs(live['y1'] - offline['y1'])) <= 1e-9
+
+
+def test_with_the_encoder_noise_and_observer_lockstep_equals_the_offline_run(
+        tmp_path, domain_id):
+    params = yaml.safe_load((CONFIG / 'physical_encoder.yaml').read_text())
+    params['plant']['ros__parameters'].update(position_noise=2e-5, sensor_seed=3)
+    edited = tmp_path / 'noisy_encoder.yaml'
+    edited.write_text(yaml.safe_dump(params))
+    live = run_sil(edited, 2.0, domain_id=domain_id).samples.trace()
+    s = load_scenario(edited)
+    reference = simulate(build_plant(s.plant),
+                         build_estimating_controller(s.controller, build_controller(s.controller)),
+                         build_reference(s.controller), s.control_rate, 2.0).trace
+    assert live['t'].size == 2000
+    assert np.max(np.abs(live['y1'] - reference['y1'])) <= 1e-9     # the true angle
+    assert np.max(np.abs(live['u'] - reference['u'])) <= 1e-9
+    assert np.max(np.abs(reference['y1_measured'] - reference['y1'])) > COUNT   # noisy indeed

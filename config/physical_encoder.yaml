@@ -1,0 +1,54 @@
+# The realistic joint: the physical PM pair of config/physical.yaml (12 V valve, the
+# paper's dead-zone) read by a 16-bit encoder (2 pi / 65536 rad per count), published one control
+# period late, and no velocity sensor. The controller estimates the velocity with the
+# extended-state observer (velocity_source: observer), predicting over the known delay, with a
+# dead-zone of half a count on the innovation (docs/actuator_sensor.md).
+/**:
+  ros__parameters:
+    control_rate: 1000.0
+
+plant:
+  ros__parameters:
+    model: physical
+    k0: 20000.0                 # Pa/V
+    u0: 5.0                     # V
+    kv: 0.75
+    kf1: 0.0071144182           # m^2
+    kf2: -0.0142288364          # m^2
+    kf3: 0.0044287862           # m^2
+    kf4: 0.0                    # N, cancels in F1 - F2
+    eps0: 0.1
+    l0: 0.4                     # m
+    radius: 0.015               # m
+    inertia: 0.7                # kg m^2
+    damping: 0.45               # N m s/rad
+    deadzone_lower: -3.0
+    deadzone_upper: 4.0
+    slope_lower: 1.0
+    slope_upper: 1.0
+    input_limit: 12.0           # V: the valve's command range
+    disturbance_amplitude: 0.2
+    disturbance_frequency: 1.0
+    initial_position: 1.0
+    initial_velocity: 0.0
+    integration_step: 0.001
+    position_resolution: 9.587379924285257e-05   # rad: 16-bit encoder, 2 pi / 65536
+    measurement_delay: 1        # control periods
+    velocity_measured: false    # joint_states carries no velocity
+
+controller:
+  ros__parameters:
+    law: adaptive_inverse
+    preset: inverse_observer    # the inverse preset with leak_zeta 0.01, branch_filter 0.2 s
+    command_limit: 12.0         # V: the valve's range (input_limit), known to the controller
+    inverse_update_margin: 0.02 # adaptive_inverse: learn only where the branch is clear
+    zeta_max: 2.2               # prior bound of zeta: T b0 m q (K_r + zeta p^2 / alpha) < 2
+    velocity_source: observer
+    observer_bandwidth: 40.0    # rad/s
+    observer_input_gain: 1.0    # rad/s^2/V: nominal b_n, at or below the loop's b0 m q
+    observer_deadband: 4.79e-05 # rad: half a count
+    observer_delay: 1           # the known measurement delay, control periods
+    observer_inverse_from_intended: true  # adaptive_inverse learns from an observer without D_hat
+    reference: sine
+    reference_amplitude: 1.0
+    reference_frequency: 1.0

@@ -1,0 +1,73 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The real actuator and sensor over 200 s and over random joints and dead-zones (slow tier).
+
+`tools/run_tests.sh -m slow` runs them (CI does). Bars of docs/actuator_sensor.md.
+"""
+import pytest
+
+from pm_joint_ros import study
+
+from scenario_runs import rms_between, run_cache
+
+pytestmark = pytest.mark.slow
+
+LONG = 200.0
+
+
+def tv_between(trace: dict, start: float, end: float) -> float:
+    """Total variation rate of u over start <= t < end, V/s (the metric tv_u_ss of a window)."""
+    t, u = trace['t'], trace['u']
+    window = (t >= start) & (t < end)
+    return float(abs(u[window][1:] - u[window][:-1]).sum() / (end - start))
+
+
+@pytest.fixture(scope='module')
+def long_runs(scenarios):
+    return run_cache(scenarios, LONG)
+
+
+@pytest.mark.parametrize('name, controller, bar', [
+    ('case1_valve', study.FILE, 3e-4), ('case2_valve', study.FILE, 3e-4),
+    ('physical', 'adaptive_inverse:inverse_valve', 3e-4)])
+def test_behind_a_12_V_valve_200_s_stay_smooth_and_within_3e_4_rad(
+        long_runs, name, controller, bar):
+    result = long_runs(name, controller)
+    assert not result.metrics['diverged']
+    assert tv_between(result.trace, 100.0, LONG) <= 5.0
+    assert result.metrics['rms_e1_ss'] <= bar
+
+
+@pytest.mark.parametrize('name', ['case1_encoder', 'case2_encoder'])
+def test_on_the_encoder_200_s_stay_stable_and_smooth(long_runs, name):
+    result = long_runs(name, study.FILE)
+    assert not result.metrics['diverged']
+    assert tv_between(result.trace, 100.0, LONG) <= 20.0
+    assert rms_between(result.trace, 100.0, LONG) <= 2 * rms_between(result.trace, 5.0, 100.0)
+
+
+def test_20_random_physical_joints_behind_the_valve_all_smooth_18_within_2e_4_rad():
+    rows = [study.row(s, 'adaptive_inverse:inverse_valve', s.control_rate, 20.0,
+                      study.run(s, 'adaptive_inverse:inverse_valve', 20.0))
+            for s in study.random_joint_scenarios(20, 1)]
+    assert all(r['tv_u_ss'] <= 10.0 for r in rows)
+    assert sum(r['rms_e1_ss'] <= 2e-4 for r in rows) >= 18
+
+
+def test_the_20_random_dead_zones_behind_a_12_V_valve_are_all_within_the_bars():
+    scenarios = study.random_deadzone_scenarios(20, 1, ('case1_valve', 'case2_valve'))
+    for s in scenarios:
+        metrics = study.run(s, study.FILE, 20.0).metrics
+        assert metrics['rms_e1_ss'] <= 2e-4 and metrics['tv_u_ss'] <= 10.0, s.name
