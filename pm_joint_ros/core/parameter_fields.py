@@ -168,6 +168,7 @@ def parameters_markdown(nodes: Mapping[str, Sequence[type]]) -> str:
         lines += ['', f'## {node}', '', '| name | default | unit | allowed | run time | what |',
                   '|---|---|---|---|---|---|']
         for spec in specs_of(*classes):
+            what = spec.description.replace('|', '\\|')      # a table cell
             lines.append(f'| `{spec.name}` | `{spec.default!r}` | {spec.unit} | {spec.allowed} '
-                         f"| {'yes' if spec.dynamic else 'no'} | {spec.description} |")
+                         f"| {'yes' if spec.dynamic else 'no'} | {what} |")
     return '\n'.join(lines) + '\n'
