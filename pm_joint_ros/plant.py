@@ -15,7 +15,11 @@
 """``python -m pm_joint_ros.plant``: the plant-simulator node (``pm_joint_ros.ros.plant``)."""
 import sys
 
-from .ros.plant import main
+from .core.stop_request import stop_early
+
+if __name__ == '__main__':
+    stop_early()     # a signal during the imports below (a second) is a stop too
+from .ros.plant import main  # noqa: E402
 
 if __name__ == '__main__':
     sys.exit(main())

@@ -15,7 +15,11 @@
 """``python -m pm_joint_ros.record``: the recorder node (``pm_joint_ros.ros.recorder``)."""
 import sys
 
-from .ros.recorder import main
+from .core.stop_request import stop_early
+
+if __name__ == '__main__':
+    stop_early()     # a signal during the imports below (a second) is a stop too
+from .ros.recorder import main  # noqa: E402
 
 if __name__ == '__main__':
     sys.exit(main())

@@ -26,33 +26,39 @@ with ``--record``, the bag ``bag/`` that a recorder node wrote during the run.
 """
 from __future__ import annotations
 
-import argparse
-import subprocess
-import sys
-import time
-from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Callable, Dict, List, Optional, Sequence
+from .core.stop_request import StopRequest, claim_stop_request, stop_early
 
-import rclpy
-from rclpy.context import Context
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
-from rclpy.parameter import Parameter
+if __name__ == '__main__':
+    stop_early()     # a signal during the imports below (a second) is a stop too
 
-from .core.parameters import ParameterError
-from .core.run_samples import RunSamples
-from .core.scenarios import load_scenario, scenario_path
-from .output.report import folder_listing, write_run_folder
-from .output.tables import format_table
-from .ros.bag import STORAGES
-from .ros.controller import ControllerNode
-from .ros.interface import keep_discovery_local
-from .ros.monitor import SilMonitor
-from .ros.plant import PlantNode
-from .ros.processes import (EXECUTORS, StopRequest, check_children, node_overrides, start_node,
-                            stop_children)
-from .ros.recorder import RecorderNode
+import argparse  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from dataclasses import dataclass, field  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Callable, Dict, List, Optional, Sequence  # noqa: E402
+
+import rclpy  # noqa: E402
+from rclpy.context import Context  # noqa: E402
+from rclpy.executors import ExternalShutdownException  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.signals import SignalHandlerOptions  # noqa: E402
+
+from .core.parameters import ParameterError  # noqa: E402
+from .core.run_samples import RunSamples  # noqa: E402
+from .core.scenarios import load_scenario, scenario_path  # noqa: E402
+from .output.report import folder_listing, write_run_folder  # noqa: E402
+from .output.tables import format_table  # noqa: E402
+from .ros.bag import STORAGES  # noqa: E402
+from .ros.controller import ControllerNode  # noqa: E402
+from .ros.interface import keep_discovery_local  # noqa: E402
+from .ros.monitor import SilMonitor  # noqa: E402
+from .ros.plant import PlantNode  # noqa: E402
+from .ros.processes import EXECUTORS, check_children, node_overrides  # noqa: E402
+from .ros.processes import start_node, stop_children  # noqa: E402
+from .ros.recorder import RecorderNode  # noqa: E402
 
 STARTUP_TIMEOUT = 30.0    # s of wall time for the nodes to find each other
 
@@ -91,17 +97,16 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
     expected = int(round(duration * scenario.control_rate))
     context = Context()
     rclpy.init(args=['--ros-args', '--params-file', str(scenario_file)], context=context,
-               domain_id=domain_id)
+               domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
     executor = EXECUTORS[executor_kind](context=context)
     nodes: List[Node] = []
     children: List[subprocess.Popen] = []
     overrides = node_overrides(time_mode, real_time_factor, subscribers=3 if bag else 2)
     interrupted = False
     recorder: Optional[RecorderNode] = None
-    stop = StopRequest()
+    stop = claim_stop_request()
     started = time.monotonic()
     try:
-        stop.install()
         monitor = SilMonitor(time_mode == 'sim', context=context)
         nodes.append(monitor)
         if bag is not None:
@@ -189,6 +194,7 @@ def _spin_until(executor, node: Node, condition, what: str, stop: StopRequest) -
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
+    stop_early()     # claimed by run_sil: a signal from now on ends the run with 130
     parser = argparse.ArgumentParser(prog='sil', description=__doc__.split('\n')[0])
     parser.add_argument('scenario', help='scenario file, or the name of one in config/')
     parser.add_argument('--duration', type=float, default=20.0, help='simulated seconds')
@@ -234,6 +240,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except (ParameterError, RuntimeError) as err:
         print(f'\nsil: {err}', file=sys.stderr)
         return 2
+    late = claim_stop_request()    # a signal while the folder is written: finish it, then 130
     print(file=sys.stderr)
     row = {'scenario': scenario.name, 'controller': str(scenario.controller['law']),
            'gains': 'file', 'control_rate': scenario.control_rate,
@@ -247,7 +254,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     write_run_folder(out, row, result.samples.trace(), scenario, options, summary + '.', bag)
     print(format_table([row]))
     print(f'\n{summary}. Run folder {out}/:\n{folder_listing(out)}')
-    return 130 if result.interrupted else 0
+    late.uninstall()
+    return 130 if result.interrupted or late.requested else 0
 
 
 if __name__ == '__main__':

@@ -12,20 +12,28 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The ``main`` of every node: init, spin, shut down in ``finally``, user errors in one line."""
+"""The ``main`` of every node: init, spin, shut down in ``finally``, user errors in one line.
+
+SIGINT and SIGTERM stop a node between two spins (core/stop_request.py), not through rclpy's own
+handler: that one shuts the context down under a running executor, which can end a node with a
+traceback from ``take_message`` and leaves a recorder no way to take what is still queued.
+"""
 from __future__ import annotations
 
-import signal
 import sys
 from typing import Callable, List, Optional
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from ..core.parameters import ParameterError
 from ..core.scenarios import read_parameter_file
+from ..core.stop_request import claim_stop_request, ignore_further_signals
 from .interface import keep_discovery_local
+
+SPIN_PERIOD = 0.1     # s: the longest a spin waits, so the longest a signal waits to be seen
 
 
 def parameter_files(args: List[str]) -> List[str]:
@@ -34,44 +42,41 @@ def parameter_files(args: List[str]) -> List[str]:
 
 
 def run_node(name: str, make_node: Callable[[], Node], args: Optional[List[str]] = None) -> int:
-    """Run one node until Ctrl-C or shutdown; 0 on a clean end, 2 on a user error.
+    """Run one node until SIGINT, SIGTERM or shutdown; 0 on a clean end, 2 on a user error.
 
     Parameter files are checked first, so that a missing or malformed file is said in one line
-    naming it (rcl's own parser would print a long traceback).
+    naming it (rcl's own parser would print a long traceback). Before the node is destroyed, a
+    node with a ``drain()`` method is given the chance to take what its subscriptions still
+    hold (the recorder writes it to its bag).
     """
     argv = sys.argv if args is None else args
     keep_discovery_local()
+    stop = claim_stop_request()
     files = parameter_files(argv)
     node = None
     try:
         for path in files:
             read_parameter_file(path)
-        rclpy.init(args=argv)
+        rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
         try:
             node = make_node()
         except ParameterError as err:
             raise ParameterError(', '.join(files + [str(err)])) from None
-        rclpy.spin(node)
+        executor = SingleThreadedExecutor(context=node.context)
+        executor.add_node(node)
+        while not stop.requested and node.context.ok():
+            executor.spin_once(timeout_sec=SPIN_PERIOD)
     except ParameterError as err:
         print(f'{name}: {err}', file=sys.stderr)
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        ignore_further_interrupts()
+        ignore_further_signals()
         if node is not None:
+            drain = getattr(node, 'drain', None)
+            if drain is not None and node.context.ok():
+                drain()
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
-
-
-def ignore_further_interrupts() -> None:
-    """Let the clean-up finish (a recorder closing its bag) whatever Ctrl-C comes now.
-
-    One Ctrl-C can reach Python twice, through rclpy's handler and as a KeyboardInterrupt
-    still pending, which ``signal.signal`` raises before it sets the new handler.
-    """
-    try:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-    except KeyboardInterrupt:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -24,15 +24,12 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 from pathlib import Path
-from typing import Dict, Optional, Sequence
+from typing import Optional, Sequence
 
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
-
-EXECUTORS = {'single': SingleThreadedExecutor, 'events': EventsExecutor}
 
 
 def node_overrides(time_mode: str, real_time_factor: float, subscribers: int):
@@ -45,35 +42,6 @@ def node_overrides(time_mode: str, real_time_factor: float, subscribers: int):
 
 
 EXECUTORS = {'single': SingleThreadedExecutor, 'events': EventsExecutor}
-
-
-class StopRequest:
-    """SIGINT and SIGTERM ask the run to stop between two spins, not inside a callback.
-
-    In a callback an exception could cut a bag write in half. A second signal interrupts at once.
-    """
-
-    SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
-    def __init__(self) -> None:
-        self.requested = False
-        self.previous: Dict[int, object] = {}
-
-    def install(self) -> None:
-        """Take over the signals, if this is the main thread (only it may)."""
-        if threading.current_thread() is threading.main_thread():
-            self.previous = {signum: signal.signal(signum, self._on_signal)
-                             for signum in self.SIGNALS}
-
-    def uninstall(self) -> None:
-        for signum, handler in self.previous.items():
-            signal.signal(signum, handler)
-        self.previous = {}
-
-    def _on_signal(self, signum: int, frame) -> None:
-        if self.requested:
-            raise KeyboardInterrupt
-        self.requested = True
 
 
 def start_node(name: str, scenario_file: Path, overrides, domain_id: Optional[int]):

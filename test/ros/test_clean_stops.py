@@ -1,0 +1,127 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""SIGINT or SIGTERM at a random moment ends every command cleanly: its status, no traceback.
+
+50 interrupts at seeded random delays from the process's start (its imports included, its first
+DELAY_FROM s, the interpreter's own start, not), several at a time: busy nodes (a plant and a
+controller at 1 kHz in wall time, beside a running pair), the recorder recording them, ``sil``
+and ``sil --processes`` recording a lockstep run. A node and the recorder end with 0, ``sil``
+with 130 (README); a bag, if the recorder had started one, is closed: metadata.yaml is there and
+rosbags opens it.
+"""
+import os
+import random
+import signal
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+
+import pytest
+from rosbags.rosbag2 import Reader
+
+from ros_harness import new_domain_id
+from scenario_runs import CONFIG
+
+SEED = 13
+INTERRUPTS = 50
+AT_ONCE = 4               # interrupted processes running side by side
+DELAY_FROM = 0.1          # s after the start: the earliest interrupt
+NODE_DELAY = 2.5          # s: the latest interrupt of a node or the recorder
+SIL_DELAY = 6.0           # s: the latest interrupt of sil (it imports more, and starts nodes)
+SCENARIO = CONFIG / 'physical.yaml'
+RATE = ['-p', 'control_rate:=1000.0', '-p', 'publish_rate:=1000.0']
+# What is interrupted, how many times of the 50, and the status it must end with.
+TARGETS = (('plant', 12, 0), ('controller', 12, 0), ('record', 12, 0), ('sil', 7, 130),
+           ('sil --processes', 7, 130))
+
+
+def command(target, domain_id, folder):
+    """The command line of ``target``; a node beside the busy pair, in a namespace of its own."""
+    if target.startswith('sil'):
+        return [sys.executable, '-m', 'pm_joint_ros.sil', str(SCENARIO), '--duration', '60',
+                '--record', '--out', str(folder), *target.split()[1:]]
+    args = [sys.executable, '-m', f'pm_joint_ros.{target}', '--ros-args', '--params-file',
+            str(SCENARIO), *RATE, '-r', '__ns:=/extra']
+    if target == 'controller':
+        args += ['-r', 'joint_states:=/joint_states']      # the busy pair's states
+    if target == 'record':
+        args += ['-p', f'output:={folder / "bag"}', '-p',
+                 'topics:=[/joint_states, /voltage_command, /reference, /controller_state]']
+    return args
+
+
+def interrupt(target, signum, delay, domain_id, folder):
+    """Start ``target``, send ``signum`` after ``delay`` s; its status and stderr."""
+    domain = domain_id if not target.startswith('sil') else new_domain_id()
+    child = subprocess.Popen(command(target, domain_id, folder), start_new_session=True,
+                             env={**os.environ, 'ROS_DOMAIN_ID': str(domain)},
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        child.communicate(timeout=delay)
+    except subprocess.TimeoutExpired:
+        child.send_signal(signum)
+    try:
+        _, stderr = child.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        child.kill()
+        _, stderr = child.communicate()
+    return child.returncode, stderr
+
+
+def bag_is_closed(bag):
+    """No bag (interrupted before the recorder began one), or a closed, readable one."""
+    if not bag.exists():
+        return True
+    if not (bag / 'metadata.yaml').exists():
+        return False
+    with Reader(bag) as reader:
+        return reader.message_count >= 0
+
+
+@pytest.fixture
+def busy_pair(domain_id):
+    """A plant and a controller at 1 kHz in wall time, running throughout."""
+    pair = [subprocess.Popen([sys.executable, '-m', f'pm_joint_ros.{name}', '--ros-args',
+                              '--params-file', str(SCENARIO), *RATE], start_new_session=True,
+                             env={**os.environ, 'ROS_DOMAIN_ID': str(domain_id)},
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            for name in ('plant', 'controller')]
+    yield
+    for child in pair:
+        os.killpg(child.pid, signal.SIGINT)
+    assert [child.wait(timeout=30) for child in pair] == [0, 0]
+
+
+def test_50_interrupts_at_random_moments_end_cleanly_with_closed_bags(busy_pair, domain_id,
+                                                                      tmp_path):
+    rng = random.Random(SEED)
+    runs = [(target, status, rng.choice((signal.SIGINT, signal.SIGTERM)),
+             rng.uniform(DELAY_FROM, SIL_DELAY if target.startswith('sil') else NODE_DELAY))
+            for target, count, status in TARGETS for _ in range(count)]
+    rng.shuffle(runs)
+    assert len(runs) == INTERRUPTS
+
+    def run(index):
+        target, status, signum, delay = runs[index]
+        folder = tmp_path / str(index)
+        code, stderr = interrupt(target, signum, delay, domain_id, folder)
+        bag = folder / 'bag'
+        ok = code == status and 'Traceback' not in stderr and bag_is_closed(bag)
+        return ok, f'{target} {signum.name} after {delay:.2f} s: status {code}, ' \
+            f'bag closed {bag_is_closed(bag)}, stderr {stderr[-600:]!r}'
+    with ThreadPoolExecutor(AT_ONCE) as pool:
+        results = list(pool.map(run, range(INTERRUPTS)))
+    failed = [what for ok, what in results if not ok]
+    assert failed == [], '\n'.join(failed)
