@@ -23,7 +23,12 @@ By default it records the topics of docs/design.md §7 and ``diagnostics`` (the 
 refused input, timeouts and resets), all subscribed at once; any other name once it appears in the
 graph. The bag is flushed every ``flush_period`` s of wall time, so a killed recorder loses at
 most that much, and closed (summary and metadata.yaml) on Ctrl-C, SIGTERM or when the node is
-destroyed.
+destroyed, after what its subscriptions still hold has been taken and written (``drain``).
+
+Losing nothing it could have had: each wake-up of a subscription takes every message queued on
+it, not one (the executor's wait costs more than a take and a write), and each subscription
+keeps RECORD_DEPTH messages, seconds of a 1 kHz run, for when the recorder gets no CPU for a
+while (docs/design.md §7.8).
 """
 from __future__ import annotations
 
@@ -32,13 +37,14 @@ import importlib
 import sys
 import time
 from pathlib import Path
-from typing import Dict, List, Type
+from typing import Dict, List, Tuple, Type
 
 from diagnostic_msgs.msg import DiagnosticArray
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.subscription import Subscription
 
 from ..core.parameter_fields import ParameterError, build, check_fields, parameter, specs_of
 from ..core.parameters import CONTROLLER_PARAMETERS, PLANT_PARAMETERS
@@ -49,6 +55,10 @@ from .parameters import declare
 from .run_topics import RUN_TOPIC_TYPES, type_name
 
 DISCOVERY_PERIOD = 0.5    # s between looks at the graph for topics of unknown type
+# Messages each subscription holds until the recorder takes them: 10 s of one 1 kHz topic.
+# rmw_fastrtps allocates the history as it fills, so depth costs memory only when used.
+RECORD_DEPTH = 10000
+TAKE_AT_ONCE = 1000       # the most messages one wake-up takes from a subscription
 # What is recorded by default: the run's topics and the nodes' diagnostics, types known.
 RECORDED_TYPES: Dict[str, Type] = {**RUN_TOPIC_TYPES, DIAGNOSTICS: DiagnosticArray}
 
@@ -98,11 +108,13 @@ class RecorderNode(Node):
         except BagError as err:
             raise ParameterError(f"parameter 'output': {err}") from None
         self.types: Dict[str, str] = {}          # absolute topic name -> type name
+        self.recorded: List[Tuple[str, Subscription]] = []
         self.pending: List[str] = []             # names whose type the graph has not shown yet
         for topic in topics:
             if topic in RECORDED_TYPES:
                 self._subscribe(self.resolve_topic_name(topic), RECORDED_TYPES[topic],
-                                STREAM_QOS)
+                                QoSProfile(depth=RECORD_DEPTH,
+                                           reliability=STREAM_QOS.reliability))
             else:
                 self.pending.append(self.resolve_topic_name(topic))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -114,8 +126,10 @@ class RecorderNode(Node):
 
     def _subscribe(self, topic: str, msg_type: Type, qos: QoSProfile) -> None:
         self.types[topic] = type_name(msg_type)
-        self.create_subscription(msg_type, topic, lambda data: self.on_message(topic, data),
-                                 qos, raw=True)
+        subscription = self.create_subscription(
+            msg_type, topic, lambda data: self.on_messages(topic, subscription, data), qos,
+            raw=True)
+        self.recorded.append((topic, subscription))
 
     def discover(self) -> None:
         """Subscribe each pending topic once a publisher shows its type, with adapted QoS."""
@@ -123,7 +137,7 @@ class RecorderNode(Node):
         for topic in [t for t in self.pending if t in graph]:
             self.pending.remove(topic)
             offered = [i.qos_profile for i in self.get_publishers_info_by_topic(topic)]
-            qos = QoSProfile(depth=STREAM_QOS.depth)
+            qos = QoSProfile(depth=RECORD_DEPTH)
             if any(p.reliability != ReliabilityPolicy.RELIABLE for p in offered):
                 qos.reliability = ReliabilityPolicy.BEST_EFFORT
             if offered and all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered):
@@ -140,6 +154,28 @@ class RecorderNode(Node):
             offered = [i.qos_profile for i in self.get_publishers_info_by_topic(topic)]
             self.bag.add_topic(topic, self.types[topic], offered)
         self.bag.write(topic, stamp, data)
+
+    def on_messages(self, topic: str, subscription: Subscription, data: bytes) -> None:
+        """Write the message the executor took, then the ones queued behind it (up to a bound)."""
+        self.on_message(topic, data)
+        self.take_queued(topic, subscription, TAKE_AT_ONCE - 1)
+
+    def take_queued(self, topic: str, subscription: Subscription, most: int) -> int:
+        """Take and write up to ``most`` messages queued on ``subscription``; how many."""
+        taken = 0
+        with subscription.handle:     # as the executor takes: rcl_take, raw CDR bytes
+            while taken < most:
+                message = subscription.handle.take_message(subscription.msg_type, True)
+                if message is None:
+                    break
+                self.on_message(topic, message[0])
+                taken += 1
+        return taken
+
+    def drain(self) -> None:
+        """Take what the subscriptions hold when the recorder stops (before the bag is closed)."""
+        for topic, subscription in self.recorded:
+            self.take_queued(topic, subscription, RECORD_DEPTH)
 
     def destroy_node(self) -> None:
         """Close the bag, then the node."""

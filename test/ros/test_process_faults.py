@@ -18,7 +18,9 @@ These runs use the physical joint (config/physical.yaml): like a real antagonist
 near theta = 0 on 0 V. The paper's normalized cases are open-loop unstable (g = d1 y1 + d2 y2 has
 a pole at +0.78 1/s in Case 1), so on the plant's safe 0 V their joint drifts away exponentially
 while no controller runs, and how far it gets depends on how long a new one takes to start.
-A recorder runs beside them throughout; its bag must show the run through the fault.
+A recorder runs beside them throughout; its bag must show the run through the fault, and hold
+every state the watcher (a listener in another process) received while the recorder knew the
+plant.
 """
 import os
 import signal
@@ -45,6 +47,7 @@ from scenario_runs import CONFIG
 
 SCENARIO = CONFIG / 'physical.yaml'
 RATE = 500.0        # Hz: control and state publish rate, a lighter load than 1 kHz on 2 cores
+DELIVERY = 1.0     # s between the watcher's last spin and the recorder's Ctrl-C
 TRACKING = 0.01     # rad: RMS of e1 over 1 s that counts as tracking (offline at 500 Hz: 6.6e-4)
 
 
@@ -95,6 +98,25 @@ def received(messages):
 def between(times, start, end=None):
     """How many times lie in (start, end); no end: up to the bag's close."""
     return int(np.count_nonzero((times > start) & (times < (end or np.inf))))
+
+
+def missing_states(watcher, bag, plants):
+    """Stamps of states the watcher received that the bag lacks.
+
+    ``plants`` gives each plant's run as (start, end) wall times (ns); in each, a state counts
+    from the first of that plant the recorder got (its discovery of the plant) on.
+    """
+    kept = set(stamps(bag['/joint_states']).tolist())
+    missing = []
+    for start, end in plants:
+        mine = [s for s in kept if start < s < end]
+        if mine:
+            first = min(mine)
+            missing += sorted(s for s in watcher.samples.states
+                              if first <= s < end and s not in kept)
+        else:
+            missing.append(f'none of the plant of ({start}, {end})')
+    return missing
 
 
 def kill(child):
@@ -153,13 +175,16 @@ def watched(domain_id, tmp_path):
     """The watcher, its executor, the children to kill at the end, and ``close_bag()``.
 
     ``close_bag()`` sends Ctrl-C to the recorder beside them, which must end cleanly, and returns
-    its bag's messages.
+    its bag's messages. It first gives DDS DELIVERY s to bring the recorder what it brought the
+    watcher (the two listeners are not served at the same instant): the watcher spins no more,
+    so what it received is fixed.
     """
     bag = tmp_path / 'bag'
     recorder = start('record', domain_id, f'output:={bag}')
     children = [recorder]
 
     def close_bag():
+        time.sleep(DELIVERY)
         assert stop(recorder) == 0
         return recorded(bag)
     with ros_context(domain_id) as context:
@@ -218,9 +243,9 @@ def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(watche
     judge_the_restarted_run(watcher, executor)
     bag = close_bag()
     assert between(received(bag['/voltage_command']), 0, restarted) > 100   # the first one's
-    # the plant went on (> 100 states, the watcher saw) and the recorder with it; it may lose
-    # some of them around the kill (seen: 1 to 91 of them kept in about 1 run in 5)
-    assert between(stamps(bag['/joint_states']), killed, restarted) > 0
+    # the plant went on (> 100 states, the watcher saw) and the recorder with it: it lost none
+    assert between(stamps(bag['/joint_states']), killed, restarted) > 100
+    assert missing_states(watcher, bag, [(0, np.inf)]) == []
     assert between(received(bag['/voltage_command']), restarted) > 100      # the new one's
     # the recording shows the time-out (and any later one a stalled machine may add)
     assert last_counters(bag['/diagnostics'], 'plant')['command_timeouts'] >= timeouts + 1
@@ -243,4 +268,5 @@ def test_killed_plant_stops_the_controller_and_a_new_plant_tracks(watched, domai
     assert between(stamps(bag['/joint_states']), 0, killed) > 100
     assert 0.0 in [msg.data for _, msg in bag['/voltage_command']]     # the one 0 V command
     assert between(stamps(bag['/joint_states']), restarted) > 100     # the new plant's
+    assert missing_states(watcher, bag, [(0, killed), (restarted, np.inf)]) == []
     assert last_counters(bag['/diagnostics'], 'controller')['state_timeouts'] >= timeouts + 1
