@@ -30,6 +30,11 @@ Sections:
   step split into controller, plant and the rest (executor, serialization, DDS).
 * ``wall``: wall-clock mode at 500 Hz and 1 kHz, two processes, the physical joint: the
   commands' arrival rate and period error as seen by a listener.
+* ``recorder``: the recorder process (``record``, its seven default topics) against the floor
+  (a process with the same subscriptions that only counts, taking as the recorder takes) and
+  the same floor taking one message per executor wake-up: a queue of 1000 per topic offered at
+  once (how fast each works through it), and 1 kHz per topic, the 7000 messages per second of a
+  1 kHz run, alone and beside two busy processes: messages kept of those offered.
 """
 from __future__ import annotations
 
@@ -38,7 +43,9 @@ import importlib.metadata
 import json
 import os
 import platform
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence
@@ -46,9 +53,14 @@ from typing import Callable, Dict, List, Optional, Sequence
 import numpy as np
 import rclpy
 from rclpy.context import Context
+from rclpy.duration import Duration
+from rclpy.executors import ExternalShutdownException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
+from rclpy.signals import SignalHandlerOptions
+from rclpy.subscription import Subscription
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
@@ -66,7 +78,7 @@ from .ros.processes import EXECUTORS, node_overrides, start_node, stop_children
 
 SCENARIO = 'case1_deadzone'
 WALL_SCENARIO = 'physical'      # at rest on 0 V: late periods cannot make it run away
-SECTIONS = ('controller', 'compensator', 'offline', 'lockstep', 'wall')
+SECTIONS = ('controller', 'compensator', 'offline', 'lockstep', 'wall', 'recorder')
 FIXED_POINT_TOLERANCE = 1e-9    # V, |u_dl(i+1) - u_dl(i)| that ends the fixed-point iteration
 FIXED_POINT_MAX_ITERATIONS = 1000
 
@@ -378,6 +390,198 @@ def bench_wall(seconds: float) -> List[Dict[str, object]]:
     return [wall_run(scenario, rate, seconds) for rate in (500.0, 1000.0)]
 
 
+# recorder ----------------------------------------------------------------------------------
+RECORDER_RATE = 1000.0      # Hz per topic: what a 1 kHz run offers on each of the seven topics
+BURST = 1000                # messages per topic, as fast as this process publishes: a queue the
+#                             recorder works through (within its depth: none dropped)
+BUSY = 'while True: pass'   # a busy process beside the recorder (the load of a simulation)
+ONE_TAKE = 'floor, one take per wake-up'
+
+
+def _recorded_messages() -> Dict[str, object]:
+    """One message of each type the recorder records by default, by topic."""
+    from .ros.interface import joint_state
+    from .ros.recorder import RECORDED_TYPES
+    samples = {name: msg_type() for name, msg_type in RECORDED_TYPES.items()}
+    for name in ('joint_states', 'reference'):
+        samples[name] = joint_state(samples[name].header.stamp, 0.1, 0.2, 0.3)
+    return samples
+
+
+def count_raw(out: Path, take_all: bool = True) -> int:
+    """The floor: the recorder's subscriptions, taking as it does, that only count.
+
+    Counts and the first and last receive time (ns) go to ``out`` every flush period (as the
+    recorder flushes) and at the end (SIGINT). ``take_all`` False: one message per wake-up of
+    the executor, as rclpy serves a subscription (and the recorder did before it took all).
+    """
+    from .ros.recorder import RECORD_DEPTH, RECORDED_TYPES, TAKE_AT_ONCE, RecorderOptions
+    keep_discovery_local()
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)   # SIGINT: KeyboardInterrupt
+    node = Node('bench_floor')
+    seen = {'count': 0, 'first': 0, 'last': 0}
+
+    def on_messages(subscription: Subscription, taken: int = 1,
+                    most: int = TAKE_AT_ONCE if take_all else 1) -> None:
+        """Count the message taken (1) and the ones queued behind it."""
+        with subscription.handle:
+            while taken < most and \
+                    subscription.handle.take_message(subscription.msg_type, True) is not None:
+                taken += 1
+        if not taken:
+            return
+        now = time.time_ns()
+        seen['count'] += taken
+        seen['first'] = seen['first'] or now
+        seen['last'] = now
+
+    def save() -> None:
+        if not out.exists() or json.loads(out.read_text()) != seen:
+            out.write_text(json.dumps(seen))
+    subscriptions: List[Subscription] = []
+    for topic, msg_type in RECORDED_TYPES.items():
+        subscriptions.append(node.create_subscription(
+            msg_type, topic, lambda _, i=len(subscriptions): on_messages(subscriptions[i]),
+            QoSProfile(depth=RECORD_DEPTH), raw=True))
+    node.create_timer(RecorderOptions.flush_period, save)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        for subscription in subscriptions:      # what is queued, as the recorder's drain
+            on_messages(subscription, 0, RECORD_DEPTH)
+        save()
+        rclpy.try_shutdown()
+    return 0
+
+
+class _Offer:
+    """Publishers of the recorder's seven topics in this process, the bench's own context."""
+
+    def __init__(self) -> None:
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=_bench_domain())
+        self.node = Node('bench_offer', context=self.context)
+        self.messages = _recorded_messages()
+        self.publishers = [(self.node.create_publisher(type(msg), topic, STREAM_QOS), msg)
+                           for topic, msg in self.messages.items()]
+
+    def matched(self) -> bool:
+        return all(pub.get_subscription_count() > 0 for pub, _ in self.publishers)
+
+    def publish(self, per_topic: int, rate: float = 0.0) -> float:
+        """``per_topic`` messages on every topic, at ``rate`` Hz per topic (0: at once).
+
+        Returns the wall time (s) it took.
+        """
+        start = time.perf_counter()
+        for k in range(per_topic):
+            if rate > 0.0:
+                delay = start + k / rate - time.perf_counter()
+                if delay > 0.0:
+                    time.sleep(delay)
+            for pub, msg in self.publishers:
+                pub.publish(msg)
+        return time.perf_counter() - start
+
+    def close(self) -> None:
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+def _settled(path: Path, quiet: float, timeout: float) -> None:
+    """Wait until ``path`` has not changed for ``quiet`` s (the listener is through its queue)."""
+    deadline, last, since = time.monotonic() + timeout, None, time.monotonic()
+    while time.monotonic() < deadline:
+        stat = path.stat() if path.exists() else None
+        mark = (stat.st_size, stat.st_mtime_ns) if stat else None
+        if mark != last:
+            last, since = mark, time.monotonic()
+        elif time.monotonic() - since >= quiet:
+            return
+        time.sleep(0.05)
+
+
+def recorder_run(kind: str, per_topic: int, rate: float, busy: int,
+                 folder: Path) -> Dict[str, float]:
+    """Offer ``per_topic`` messages on each of the seven topics to a listener process.
+
+    ``kind`` 'recorder' is ``python -m pm_joint_ros.record``; 'floor' is :func:`count_raw`,
+    'one take per wake-up' the same taking one message per wake-up.
+    ``busy`` busy processes run beside it. Returns how many were offered and kept, the rate
+    offered and the rate the listener took them in (messages over its first to last receive).
+    """
+    from rosbags.rosbag2 import Reader
+    out = folder / f'{kind}-{time.time_ns()}'
+    env = {**os.environ, 'ROS_DOMAIN_ID': str(_bench_domain())}
+    if kind == 'recorder':
+        args = [sys.executable, '-m', 'pm_joint_ros.record', '--ros-args', '-p',
+                f'output:={out}']
+        watched = out / f'{out.name}.mcap'
+    else:
+        args = [sys.executable, '-m', 'pm_joint_ros.bench', '--count-raw', str(out),
+                *(['--one-take'] if kind == ONE_TAKE else [])]
+        watched = out
+    load = [subprocess.Popen([sys.executable, '-c', BUSY]) for _ in range(busy)]
+    listener = subprocess.Popen(args, env=env, start_new_session=True,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    offer = _Offer()
+    try:
+        deadline = time.monotonic() + STARTUP
+        while not offer.matched():
+            if time.monotonic() > deadline or listener.poll() is not None:
+                raise RuntimeError(f'the {kind} process did not subscribe')
+            time.sleep(0.05)
+        time.sleep(0.5)       # the listener's side of the match
+        took = offer.publish(per_topic, rate)
+        for pub, _ in offer.publishers:     # in the listener's queue: it can have them all
+            pub.wait_for_all_acked(Duration(seconds=STARTUP))
+        _settled(watched, quiet=1.0, timeout=STARTUP + 10 * took)
+    finally:
+        stop_children([listener])
+        offer.close()
+        for process in load:
+            process.kill()
+            process.wait()
+    if kind == 'recorder':
+        with Reader(out) as reader:
+            times = sorted(t for _, t, _ in reader.messages())
+        kept, first, last = len(times), times[0], times[-1]
+    else:
+        seen = json.loads(out.read_text())
+        kept, first, last = seen['count'], seen['first'], seen['last']
+    offered = per_topic * len(offer.publishers)
+    return {'offered': offered, 'kept': kept, 'offered_per_s': offered / took,
+            'taken_per_s': (kept - 1) / ((last - first) / 1e9) if last > first else 0.0}
+
+
+RECORDER_CASES = (('queue of 1000 per topic', BURST, 0.0, 0),
+                  ('1 kHz per topic', None, RECORDER_RATE, 0),
+                  ('1 kHz per topic, two busy processes beside', None, RECORDER_RATE, 2))
+
+
+def bench_recorder(repeats: int, seconds: float) -> List[Dict[str, object]]:
+    """The recorder against the floor, each case interleaved, repeat by repeat."""
+    rows = []
+    with tempfile.TemporaryDirectory(prefix='bench-recorder-') as folder:
+        for label, per_topic, rate, busy in RECORDER_CASES:
+            runs: Dict[str, List[Dict[str, float]]] = {'floor': [], ONE_TAKE: [],
+                                                       'recorder': []}
+            for _ in range(repeats):
+                for kind in runs:
+                    runs[kind].append(recorder_run(kind, per_topic or int(rate * seconds),
+                                                   rate, busy, Path(folder)))
+            for kind, results in runs.items():
+                rows.append({'case': label, 'listener': kind,
+                             'offered_per_s': spread([r['offered_per_s'] for r in results]),
+                             'taken_per_s': spread([r['taken_per_s'] for r in results]),
+                             'offered': results[0]['offered'],
+                             'kept_min': min(r['kept'] for r in results),
+                             'lossless_runs': sum(r['kept'] == r['offered'] for r in results)})
+    return rows
+
+
 # output ------------------------------------------------------------------------------------
 def format_report(report: Dict[str, object]) -> str:
     """The tables of every section that ran, in Markdown."""
@@ -420,6 +624,14 @@ def format_report(report: Dict[str, object]) -> str:
                   f"{r['period_error_ms_max']:.1f} | {100 * r['late_share']:.1f} % |"
                   for r in report['wall']]
         lines.append('')
+    if 'recorder' in report:
+        lines += ['| recorder, seven topics | listener | offered msg/s | taken msg/s, median '
+                  '(min-max) | kept, fewest | lossless runs |', '|---|---|---|---|---|---|']
+        lines += [f"| {r['case']} | {r['listener']} | {r['offered_per_s']['median']:.0f} | "
+                  f"{_whole(r['taken_per_s'])} | {r['kept_min']} of {r['offered']} | "
+                  f"{r['lossless_runs']} of {r['taken_per_s']['repeats']} |"
+                  for r in report['recorder']]
+        lines.append('')
     return '\n'.join(lines)
 
 
@@ -439,6 +651,8 @@ def run(sections: Sequence[str], quick: bool) -> Dict[str, object]:
         report['lockstep'] = bench_lockstep(scenario, min(repeats, 3), seconds / 2, measured)
     if 'wall' in sections:
         report['wall'] = bench_wall(seconds)
+    if 'recorder' in sections:
+        report['recorder'] = bench_recorder(min(repeats, 3), seconds / 2)
     return report
 
 
@@ -449,7 +663,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--out', type=Path, default=Path('results') / 'bench')
     parser.add_argument('--section', action='append', choices=SECTIONS,
                         help='run only this section (repeatable; default: all)')
+    parser.add_argument('--count-raw', type=Path, help=argparse.SUPPRESS)   # the floor
+    parser.add_argument('--one-take', action='store_true', help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.count_raw:
+        return count_raw(args.count_raw, take_all=not args.one_take)
     keep_discovery_local()
     report = run(args.section or SECTIONS, args.quick)
     print(format_report(report))
@@ -458,6 +676,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     path.write_text(json.dumps(report, indent=2, default=_json_number) + '\n')
     print(f'wrote {path}')
     return 0
+
+
+def _whole(s: Dict[str, float]) -> str:
+    """A spread of large numbers (messages per second) as 'median (min-max)', whole."""
+    return f"{s['median']:.0f} ({s['min']:.0f}-{s['max']:.0f})"
 
 
 def _json_number(value):

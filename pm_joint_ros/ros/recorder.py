@@ -181,8 +181,8 @@ class RecorderNode(Node):
         """Close the bag, then the node."""
         self.bag.close()
         counts = self.bag.counts()
-        # After a signal the context is gone: log to the console only, through a logger that
-        # rcl does not route to the node's /rosout publisher.
+        # If the context is gone (shut down by its owner): log to the console only, through a
+        # logger that rcl does not route to the node's /rosout publisher.
         logger = (self.get_logger() if self.context.ok()
                   else rclpy.logging.get_logger(f'{self.get_logger().name}.bag'))
         logger.info(f'wrote {self.bag.path}: {sum(counts.values())} messages on '
