@@ -34,8 +34,11 @@ CLOCK = '/clock'
 CONTROLLER_STATE_LABELS = ('e1', 'e2', 'r', 'u_dc', 'u_dl', 'u_dr', 'g_hat', 'zeta',
                            'norm_Va', 'norm_Vb', 'norm_Wb')
 
-# Reliable and deep enough that a monitor or a recorder keeps every message of a fast run.
-STREAM_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+# Reliable and deep enough that a monitor or a recorder keeps every message of a fast run: a
+# writer drops a message not yet acknowledged once `depth` newer ones are written, and a
+# listener starved of CPU for a while acknowledges late (1000, one second at 1 kHz, lost blocks
+# beside two busy processes: docs/benchmarks.md). Fast DDS allocates the history as it fills.
+STREAM_QOS = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
 # What a control loop reads: only the newest message matters, a backlog would be a delay.
 LATEST_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
 

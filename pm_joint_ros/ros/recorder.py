@@ -55,9 +55,9 @@ from .parameters import declare
 from .run_topics import RUN_TOPIC_TYPES, type_name
 
 DISCOVERY_PERIOD = 0.5    # s between looks at the graph for topics of unknown type
-# Messages each subscription holds until the recorder takes them: 10 s of one 1 kHz topic.
-# rmw_fastrtps allocates the history as it fills, so depth costs memory only when used.
-RECORD_DEPTH = 10000
+# Messages each subscription holds until the recorder takes them: 10 s of one 1 kHz topic, as
+# the stream publishers keep (rmw_fastrtps allocates the history as it fills).
+RECORD_DEPTH = STREAM_QOS.depth
 TAKE_AT_ONCE = 1000       # the most messages one wake-up takes from a subscription
 # What is recorded by default: the run's topics and the nodes' diagnostics, types known.
 RECORDED_TYPES: Dict[str, Type] = {**RUN_TOPIC_TYPES, DIAGNOSTICS: DiagnosticArray}
