@@ -32,7 +32,7 @@ Sections:
   commands' arrival rate and period error as seen by a listener.
 * ``recorder``: the recorder process (``record``, its seven default topics) against the floor
   (a process with the same subscriptions that only counts, taking as the recorder takes) and
-  the same floor taking one message per executor wake-up: a queue of 1000 per topic offered at
+  the same floor taking one message per executor wake-up: a queue of 5000 per topic offered at
   once (how fast each works through it), and 1 kHz per topic, the 7000 messages per second of a
   1 kHz run, alone and beside two busy processes: messages kept of those offered.
 """
@@ -392,8 +392,9 @@ def bench_wall(seconds: float) -> List[Dict[str, object]]:
 
 # recorder ----------------------------------------------------------------------------------
 RECORDER_RATE = 1000.0      # Hz per topic: what a 1 kHz run offers on each of the seven topics
-BURST = 1000                # messages per topic, as fast as this process publishes: a queue the
-#                             recorder works through (within its depth: none dropped)
+BURST = 5000                # messages per topic, as fast as this process publishes: a queue the
+#                             recorder works through (within its depth: none dropped), a second
+#                             or more of work, so that one lost time slice does not make the rate
 BUSY = 'while True: pass'   # a busy process beside the recorder (the load of a simulation)
 ONE_TAKE = 'floor, one take per wake-up'
 
@@ -556,7 +557,7 @@ def recorder_run(kind: str, per_topic: int, rate: float, busy: int,
             'taken_per_s': (kept - 1) / ((last - first) / 1e9) if last > first else 0.0}
 
 
-RECORDER_CASES = (('queue of 1000 per topic', BURST, 0.0, 0),
+RECORDER_CASES = ((f'queue of {BURST} per topic', BURST, 0.0, 0),
                   ('1 kHz per topic', None, RECORDER_RATE, 0),
                   ('1 kHz per topic, two busy processes beside', None, RECORDER_RATE, 2))
 
