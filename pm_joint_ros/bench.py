@@ -48,7 +48,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Callable, Dict, List, Optional, Sequence
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import rclpy
@@ -75,6 +75,7 @@ from .ros.controller import ControllerNode
 from .ros.interface import LATEST_QOS, STREAM_QOS, VOLTAGE_COMMAND, keep_discovery_local
 from .ros.plant import PlantNode
 from .ros.processes import EXECUTORS, node_overrides, start_node, stop_children
+from .ros.sil_run import run_sil
 
 SCENARIO = 'case1_deadzone'
 WALL_SCENARIO = 'physical'      # at rest on 0 V: late periods cannot make it run away
@@ -242,16 +243,36 @@ def plant_advance_us(scenario: Scenario, steps: int) -> float:
 
 
 # SIL ---------------------------------------------------------------------------------------
-def lockstep_in_process(scenario: Scenario, seconds: float, executor_kind: str) -> float:
+class CountingExecutor(SingleThreadedExecutor):
+    """The SingleThreadedExecutor, counting the callbacks it hands out (callbacks per step)."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.callbacks = 0
+
+    def wait_for_ready_callbacks(self, *args, **kwargs):
+        ready = super().wait_for_ready_callbacks(*args, **kwargs)
+        self.callbacks += 1
+        return ready
+
+
+def _executor(kind: str, context: Context):
+    return CountingExecutor(context=context) if kind == 'single' else \
+        EXECUTORS[kind](context=context)
+
+
+def lockstep_in_process(scenario: Scenario, seconds: float,
+                        executor_kind: str) -> Tuple[float, Optional[float]]:
     """Real-time factor of plant and controller in this process, lockstep, no monitor.
 
-    The nodes spin on ``EXECUTORS[executor_kind]`` of the entry script.
+    The nodes spin on ``EXECUTORS[executor_kind]`` of the entry script; also the callbacks per
+    control step (None for the EventsExecutor, which runs them in C++).
     """
     context = Context()
     rclpy.init(args=['--ros-args', '--params-file', str(scenario.path)], context=context,
                domain_id=_bench_domain())
     overrides = node_overrides('sim', 0.0, subscribers=1)
-    executor = EXECUTORS[executor_kind](context=context)
+    executor = _executor(executor_kind, context)
     controller = ControllerNode(context=context, parameter_overrides=overrides['controller'])
     plant = PlantNode(context=context, parameter_overrides=overrides['plant'])
     try:
@@ -259,16 +280,61 @@ def lockstep_in_process(scenario: Scenario, seconds: float, executor_kind: str) 
         executor.add_node(plant)
         while not plant.started:
             executor.spin_once(timeout_sec=0.01)
+        callbacks = getattr(executor, 'callbacks', None)
         start, end_ns = time.perf_counter(), int(seconds * 1e9)
         # spin_once: EventsExecutor.spin() is unsafe (docs/design.md §8)
         while plant.t_ns < end_ns:
             executor.spin_once(timeout_sec=0.1)
-        return seconds / (time.perf_counter() - start)
+        steps = seconds * scenario.control_rate
+        per_step = (executor.callbacks - callbacks) / steps if callbacks is not None else None
+        return seconds / (time.perf_counter() - start), per_step
     finally:
         executor.shutdown()
         plant.destroy_node()
         controller.destroy_node()
         rclpy.try_shutdown(context=context)
+
+
+def round_trip_us(executor_kind: str, trips: int) -> float:
+    """The floor: a bare publish-to-callback round trip between two nodes on one executor."""
+    context = Context()
+    rclpy.init(context=context, domain_id=_bench_domain())
+    ping, pong = Node('bench_ping', context=context), Node('bench_pong', context=context)
+    executor = _executor(executor_kind, context)
+    done = [0]
+    to_pong = ping.create_publisher(Float64, 'bench_ping', LATEST_QOS)
+    to_ping = pong.create_publisher(Float64, 'bench_pong', LATEST_QOS)
+    pong.create_subscription(Float64, 'bench_ping', to_ping.publish, LATEST_QOS)
+
+    def on_pong(msg: Float64) -> None:
+        done[0] += 1
+        to_pong.publish(msg)
+    ping.create_subscription(Float64, 'bench_pong', on_pong, LATEST_QOS)
+    try:
+        executor.add_node(ping)
+        executor.add_node(pong)
+        deadline = time.monotonic() + STARTUP
+        while (to_pong.get_subscription_count() < 1 or to_ping.get_subscription_count() < 1) \
+                and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        to_pong.publish(Float64(data=1.0))
+        start = time.perf_counter()
+        while done[0] < trips and time.perf_counter() - start < STARTUP:
+            executor.spin_once(timeout_sec=0.1)
+        return 1e6 * (time.perf_counter() - start) / max(done[0], 1)
+    finally:
+        executor.shutdown()
+        ping.destroy_node()
+        pong.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def main_job_rtf(scenario: Scenario, seconds: float, record: bool) -> float:
+    """Real-time factor of ``sil`` itself: both nodes, the monitor and, recording, the recorder."""
+    with tempfile.TemporaryDirectory() as folder:
+        result = run_sil(scenario.path, seconds, domain_id=_bench_domain(),
+                         bag=Path(folder) / 'bag' if record else None)
+    return result.real_time_factor
 
 
 class _Listener:
@@ -342,43 +408,93 @@ def bench_lockstep(scenario: Scenario, repeats: int, seconds: float,
     plant_us = plant_advance_us(scenario, 2000)
     controller_us = controller_us if controller_us is not None else \
         bench_controller(scenario, 3, 2000)[0]['step_us']['median']
-    cases = (('one process, SingleThreadedExecutor',
-              lambda: lockstep_in_process(scenario, seconds, 'single')),
-             ('one process, EventsExecutor (spin_once)',
-              lambda: lockstep_in_process(scenario, seconds, 'events')),
-             ('two processes', lambda: lockstep_two_processes(scenario, seconds)))
-    for label, measure in cases:
+    floors = {kind: round_trip_us(kind, 2000) for kind in ('single', 'events')}
+    counted: Dict[str, List[float]] = {}
+
+    def in_process(kind: str) -> Callable[[], float]:
+        def measure() -> float:
+            rtf, per_step = lockstep_in_process(scenario, seconds, kind)
+            if per_step is not None:
+                counted.setdefault(kind, []).append(per_step)
+            return rtf
+        return measure
+    cases = (('nodes, one process, SingleThreadedExecutor', 'single', in_process('single')),
+             ('nodes, one process, EventsExecutor (spin_once)', 'events', in_process('events')),
+             ('nodes, two processes (SingleThreadedExecutor each)', 'single',
+              lambda: lockstep_two_processes(scenario, seconds)),
+             ('sil: nodes and monitor (SingleThreadedExecutor)', 'single',
+              lambda: main_job_rtf(scenario, seconds, record=False)),
+             ('sil --record: the main job, with the recorder', 'single',
+              lambda: main_job_rtf(scenario, seconds, record=True)))
+    for label, kind, measure in cases:
         try:
             rtf = repeat(measure, repeats)
         except Exception as err:          # an executor that fails is a result, not a crash
             rows.append({'case': label, 'error': f'{type(err).__name__}: {err}'})
             continue
         step_us = 1e6 / (rtf['median'] * scenario.control_rate)
+        per_step = counted.pop(kind, None) if measure.__name__ == 'measure' else None
         rows.append({'case': label, 'real_time_factor': rtf, 'step_us': step_us,
+                     'callbacks_per_step': float(np.median(per_step)) if per_step else None,
+                     'floor_round_trip_us': floors[kind],
                      'controller_us': controller_us, 'plant_us': plant_us,
                      'rest_us': step_us - controller_us - plant_us})
     return rows
 
 
-def wall_run(scenario: Scenario, rate: float, seconds: float) -> Dict[str, float]:
-    """Two processes in wall-clock time; command arrival times at a listener in this one."""
-    rate_override = [Parameter('control_rate', value=rate)]
-    listener = _Listener(Float64, VOLTAGE_COMMAND, STREAM_QOS)
-    children = []
+# The floor of the wall-clock section: a bare rclpy timer publishing at the rate, in its process
+BARE_TIMER = """
+import sys, rclpy
+from rclpy.executors import ExternalShutdownException
+from std_msgs.msg import Float64
+rclpy.init()
+node = rclpy.create_node('bench_bare_timer')
+publisher = node.create_publisher(Float64, 'bench_bare_timer', 1000)
+node.create_timer(1.0 / float(sys.argv[1]), lambda: publisher.publish(Float64()))
+try:
+    rclpy.spin(node)
+except (KeyboardInterrupt, ExternalShutdownException):
+    pass
+"""
+
+
+def _arrivals(topic: str, start: Callable[[], List[subprocess.Popen]], seconds: float,
+              what: str) -> np.ndarray:
+    """Arrival times at a listener in this process of ``seconds`` of a topic's messages."""
+    listener = _Listener(Float64, topic, STREAM_QOS)
+    children: List[subprocess.Popen] = []
     try:
-        children += [start_node('plant', scenario.path, rate_override, _bench_domain()),
-                     start_node('controller', scenario.path, rate_override, _bench_domain())]
+        children += start()
         if not listener.spin_until(lambda: len(listener.arrivals) > 0, STARTUP):
-            raise RuntimeError('the controller process published no voltage_command')
+            raise RuntimeError(f'{what} published no {topic}')
         first = listener.arrivals[-1]
         listener.spin_until(lambda: listener.arrivals[-1] - first >= seconds, seconds + STARTUP)
     finally:
         stop_children(children)
         listener.close()
-    arrivals = np.array([t for t in listener.arrivals if t >= first])
+    return np.array([t for t in listener.arrivals if t >= first])
+
+
+def wall_run(scenario: Scenario, rate: float, seconds: float) -> Dict[str, float]:
+    """Two processes in wall-clock time; command arrival times at a listener in this one.
+
+    Beside it, the same for a bare rclpy timer at the rate in its own process: the floor.
+    """
+    rate_override = [Parameter('control_rate', value=rate)]
+    env = {**os.environ, 'ROS_DOMAIN_ID': str(_bench_domain())}
+    bare = _arrivals('bench_bare_timer', lambda: [subprocess.Popen(
+        [sys.executable, '-c', BARE_TIMER, str(rate)], env=env, start_new_session=True)],
+        seconds, 'the bare timer')
+    arrivals = _arrivals(VOLTAGE_COMMAND, lambda: [
+        start_node('plant', scenario.path, rate_override, _bench_domain()),
+        start_node('controller', scenario.path, rate_override, _bench_domain())],
+        seconds, 'the controller process')
+    bare_rate = float((bare.size - 1) / (bare[-1] - bare[0]))
     intervals = np.diff(arrivals)
     error = np.abs(intervals - 1.0 / rate) * 1e3
-    return {'control_rate': rate, 'achieved_rate': float(intervals.size / intervals.sum()),
+    achieved = float(intervals.size / intervals.sum())
+    return {'control_rate': rate, 'achieved_rate': achieved, 'bare_timer_rate': bare_rate,
+            'share_of_bare_timer': achieved / bare_rate,
             'period_error_ms_median': float(np.median(error)),
             'period_error_ms_p99': float(np.percentile(error, 99)),
             'period_error_ms_max': float(np.max(error)),
@@ -606,21 +722,29 @@ def format_report(report: Dict[str, object]) -> str:
                   for r in report['offline']]
         lines.append('')
     if 'lockstep' in report:
-        lines += ['| SIL lockstep, 1 kHz | real-time factor | µs per step | controller | plant |'
-                  ' rest (executor, messages) |', '|---|---|---|---|---|---|']
+        lines += ['| SIL lockstep, 1 kHz | real-time factor | µs per step | callbacks per step | '
+                  'floor: bare round trip, µs | step / floor | controller | plant | '
+                  'rest (executor, messages) |', '|---|---|---|---|---|---|---|---|---|']
         for r in report['lockstep']:
             if 'error' in r:
-                lines.append(f"| {r['case']} | {r['error']} | | | | |")
+                lines.append(f"| {r['case']} | {r['error']} | | | | | | | |")
             else:
+                per_step = r['callbacks_per_step']
                 lines.append(f"| {r['case']} | {spread_text(r['real_time_factor'])} | "
-                             f"{r['step_us']:.0f} | {r['controller_us']:.1f} | "
-                             f"{r['plant_us']:.1f} | {r['rest_us']:.0f} |")
+                             f"{r['step_us']:.0f} | "
+                             f"{'-' if per_step is None else format(per_step, '.2f')} | "
+                             f"{r['floor_round_trip_us']:.0f} | "
+                             f"{r['step_us'] / r['floor_round_trip_us']:.2f} | "
+                             f"{r['controller_us']:.1f} | {r['plant_us']:.1f} | "
+                             f"{r['rest_us']:.0f} |")
         lines.append('')
     if 'wall' in report:
         lines += [f'| wall clock, two processes, {WALL_SCENARIO} | achieved Hz | '
+                  'floor: a bare rclpy timer, Hz | share of the floor | '
                   'period error ms: median / p99 / max | late > half a period |',
-                  '|---|---|---|---|']
+                  '|---|---|---|---|---|---|']
         lines += [f"| {r['control_rate']:g} Hz | {r['achieved_rate']:.0f} | "
+                  f"{r['bare_timer_rate']:.0f} | {100 * r['share_of_bare_timer']:.1f} % | "
                   f"{r['period_error_ms_median']:.3f} / {r['period_error_ms_p99']:.2f} / "
                   f"{r['period_error_ms_max']:.1f} | {100 * r['late_share']:.1f} % |"
                   for r in report['wall']]

@@ -26,171 +26,24 @@ with ``--record``, the bag ``bag/`` that a recorder node wrote during the run.
 """
 from __future__ import annotations
 
-from .core.stop_request import StopRequest, claim_stop_request, stop_early
+from .core.stop_request import claim_stop_request, stop_early
 
 if __name__ == '__main__':
     stop_early()     # a signal during the imports below (a second) is a stop too
 
 import argparse  # noqa: E402
-import subprocess  # noqa: E402
 import sys  # noqa: E402
-import time  # noqa: E402
-from dataclasses import dataclass, field  # noqa: E402
 from pathlib import Path  # noqa: E402
-from typing import Callable, Dict, List, Optional, Sequence  # noqa: E402
-
-import rclpy  # noqa: E402
-from rclpy.context import Context  # noqa: E402
-from rclpy.executors import ExternalShutdownException  # noqa: E402
-from rclpy.node import Node  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from rclpy.signals import SignalHandlerOptions  # noqa: E402
+from typing import Optional, Sequence  # noqa: E402
 
 from .core.parameters import ParameterError  # noqa: E402
-from .core.run_samples import RunSamples  # noqa: E402
 from .core.scenarios import load_scenario, scenario_path  # noqa: E402
 from .output.report import folder_listing, write_run_folder  # noqa: E402
 from .output.tables import format_table  # noqa: E402
 from .ros.bag import STORAGES  # noqa: E402
-from .ros.controller import ControllerNode  # noqa: E402
 from .ros.interface import keep_discovery_local  # noqa: E402
-from .ros.monitor import SilMonitor  # noqa: E402
-from .ros.plant import PlantNode  # noqa: E402
-from .ros.processes import EXECUTORS, check_children, node_overrides  # noqa: E402
-from .ros.processes import start_node, stop_children  # noqa: E402
-from .ros.recorder import RecorderNode  # noqa: E402
-
-STARTUP_TIMEOUT = 30.0    # s of wall time for the nodes to find each other
-
-
-@dataclass
-class SilResult:
-    samples: RunSamples
-    metrics: Dict[str, object]
-    wall_time: float
-    simulated_time: float
-    interrupted: bool = False
-    counts: Dict[str, int] = field(default_factory=dict)   # messages the monitor got per topic
-
-    @property
-    def real_time_factor(self) -> float:
-        return self.simulated_time / self.wall_time if self.wall_time > 0 else float('nan')
-
-
-def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
-            processes: bool = False, real_time_factor: float = 0.0,
-            domain_id: Optional[int] = None,
-            progress: Optional[Callable[[float, float], None]] = None,
-            bag: Optional[Path] = None, storage: str = 'mcap',
-            executor_kind: str = 'single') -> SilResult:
-    """One whole run; returns what the monitor saw.
-
-    SIGINT (Ctrl-C) or SIGTERM ends it with the results so far.
-
-    With ``bag``, a recorder writes the run there (``storage`` mcap or sqlite3); the plant
-    then waits for it as a third listener before the first step, so the bag holds every message.
-    ``executor_kind`` 'events' spins this process's nodes on rclpy's EventsExecutor (through
-    ``spin_once``: its ``spin`` is unsafe, docs/design.md §8) instead of the
-    SingleThreadedExecutor.
-    """
-    scenario = load_scenario(scenario_file)
-    expected = int(round(duration * scenario.control_rate))
-    context = Context()
-    rclpy.init(args=['--ros-args', '--params-file', str(scenario_file)], context=context,
-               domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
-    executor = EXECUTORS[executor_kind](context=context)
-    nodes: List[Node] = []
-    children: List[subprocess.Popen] = []
-    overrides = node_overrides(time_mode, real_time_factor, subscribers=3 if bag else 2)
-    interrupted = False
-    recorder: Optional[RecorderNode] = None
-    stop = claim_stop_request()
-    started = time.monotonic()
-    try:
-        monitor = SilMonitor(time_mode == 'sim', context=context)
-        nodes.append(monitor)
-        if bag is not None:
-            recorder = RecorderNode(context=context, parameter_overrides=[
-                Parameter('output', value=str(bag)), Parameter('storage', value=storage),
-                *overrides['controller']])
-            nodes.append(recorder)
-        if processes:
-            children.append(start_node('controller', scenario_file, overrides['controller'],
-                                       domain_id))
-            _spin_until(executor, monitor, monitor.controller_is_up, 'the controller process',
-                        stop)
-            children.append(start_node('plant', scenario_file, overrides['plant'], domain_id))
-        else:
-            nodes.append(ControllerNode(context=context,
-                                        parameter_overrides=overrides['controller']))
-            nodes.append(PlantNode(context=context, parameter_overrides=overrides['plant']))
-        for node in nodes:
-            executor.add_node(node)
-        started = time.monotonic()
-        last_report = 0.0
-        while monitor.samples.instants() < expected and not stop.requested:
-            executor.spin_once(timeout_sec=0.1)
-            check_children(children)
-            simulated = monitor.samples.instants() / scenario.control_rate
-            if progress is not None and simulated - last_report >= 1.0:
-                last_report = simulated
-                progress(simulated, time.monotonic() - started)
-            if time_mode == 'wall' and time.monotonic() - started > duration + STARTUP_TIMEOUT:
-                break
-    except (KeyboardInterrupt, ExternalShutdownException):
-        interrupted = True
-    finally:
-        wall = time.monotonic() - started
-        interrupted = interrupted or stop.requested
-        try:
-            stop_children(children)
-            if recorder is not None and context.ok():
-                _drain(executor, nodes, monitor, recorder)
-        finally:
-            executor.shutdown()
-            for node in nodes:
-                node.destroy_node()     # the recorder closes its bag here
-            rclpy.try_shutdown(context=context)
-            stop.uninstall()
-    samples = monitor.samples
-    samples.keep(expected)       # the run is its duration, though a process may go one further
-    simulated = samples.instants() / scenario.control_rate
-    return SilResult(samples, samples.metrics(), wall, simulated, interrupted,
-                     dict(monitor.collector.counts))
-
-
-def _drain(executor, nodes: Sequence[Node], monitor: SilMonitor,
-           recorder: RecorderNode) -> None:
-    """Stop the run's producers, then spin until the recorder has what the monitor has.
-
-    Both listen reliably, so once their counts agree and nothing new arrives for a spin, the
-    bag holds exactly the messages the metrics were computed from.
-    """
-    for node in nodes:
-        if node is not monitor and node is not recorder:
-            executor.remove_node(node)
-    deadline = time.monotonic() + STARTUP_TIMEOUT
-    seen = None
-    while time.monotonic() < deadline:
-        recorded = recorder.bag.counts()
-        counts = {topic: (n, recorded.get(recorder.resolve_topic_name(topic), 0))
-                  for topic, n in monitor.collector.counts.items()}
-        if counts == seen and all(live == kept for live, kept in counts.values()):
-            return
-        seen = counts
-        executor.spin_once(timeout_sec=0.05)
-
-
-def _spin_until(executor, node: Node, condition, what: str, stop: StopRequest) -> None:
-    executor.add_node(node)
-    deadline = time.monotonic() + STARTUP_TIMEOUT
-    while not condition():
-        if stop.requested:
-            raise KeyboardInterrupt
-        if time.monotonic() > deadline:
-            raise RuntimeError(f'{what} did not come up within {STARTUP_TIMEOUT:g} s')
-        executor.spin_once(timeout_sec=0.05)
-    executor.remove_node(node)
+from .ros.processes import EXECUTORS  # noqa: E402
+from .ros.sil_run import run_sil  # noqa: E402
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from rclpy.node import Node
 
-from .interface import REFERENCE, STREAM_QOS, VOLTAGE_COMMAND
+from .interface import QUIET_SUBSCRIPTION, REFERENCE, STREAM_QOS, VOLTAGE_COMMAND
 from .run_topics import RunCollector
 
 
@@ -32,7 +32,8 @@ class SilMonitor(Node):
         self.collector = RunCollector(lockstep)
         self.samples = self.collector.samples
         for topic, (msg_type, callback) in self.collector.handlers().items():
-            self.create_subscription(msg_type, topic, callback, STREAM_QOS)
+            self.create_subscription(msg_type, topic, callback, STREAM_QOS,
+                                     event_callbacks=QUIET_SUBSCRIPTION)
 
     def controller_is_up(self) -> bool:
         return self.count_publishers(REFERENCE) > 0 and self.count_publishers(VOLTAGE_COMMAND) > 0

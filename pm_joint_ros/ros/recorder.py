@@ -37,11 +37,12 @@ import importlib
 import sys
 import time
 from pathlib import Path
-from typing import Dict, List, Tuple, Type
+from typing import Dict, List, Optional, Tuple, Type
 
 from diagnostic_msgs.msg import DiagnosticArray
 import rclpy
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.subscription import Subscription
@@ -49,7 +50,7 @@ from rclpy.subscription import Subscription
 from ..core.parameter_fields import ParameterError, build, check_fields, parameter, specs_of
 from ..core.parameters import CONTROLLER_PARAMETERS, PLANT_PARAMETERS
 from .bag import STORAGES, BagError, BagWriter
-from .interface import DIAGNOSTICS, STREAM_QOS
+from .interface import DIAGNOSTICS, QUIET_SUBSCRIPTION, STREAM_QOS
 from .node_main import run_node
 from .parameters import declare
 from .run_topics import RUN_TOPIC_TYPES, type_name
@@ -112,9 +113,11 @@ class RecorderNode(Node):
         self.pending: List[str] = []             # names whose type the graph has not shown yet
         for topic in topics:
             if topic in RECORDED_TYPES:
+                # the run's own topics: offered as recorded, so no QoS events to watch for
                 self._subscribe(self.resolve_topic_name(topic), RECORDED_TYPES[topic],
                                 QoSProfile(depth=RECORD_DEPTH,
-                                           reliability=STREAM_QOS.reliability))
+                                           reliability=STREAM_QOS.reliability),
+                                QUIET_SUBSCRIPTION)
             else:
                 self.pending.append(self.resolve_topic_name(topic))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -124,11 +127,12 @@ class RecorderNode(Node):
         self.get_logger().info(f'recording {len(topics)} topics to {self.bag.path} '
                                f'({options.storage})')
 
-    def _subscribe(self, topic: str, msg_type: Type, qos: QoSProfile) -> None:
+    def _subscribe(self, topic: str, msg_type: Type, qos: QoSProfile,
+                   event_callbacks: Optional[SubscriptionEventCallbacks] = None) -> None:
         self.types[topic] = type_name(msg_type)
         subscription = self.create_subscription(
             msg_type, topic, lambda data: self.on_messages(topic, subscription, data), qos,
-            raw=True)
+            raw=True, event_callbacks=event_callbacks)
         self.recorded.append((topic, subscription))
 
     def discover(self) -> None:

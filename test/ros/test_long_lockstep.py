@@ -16,7 +16,7 @@
 import numpy as np
 import pytest
 
-from pm_joint_ros.sil import run_sil
+from pm_joint_ros.ros.sil_run import run_sil
 from scenario_runs import CONFIG, rms_between
 
 pytestmark = pytest.mark.slow

@@ -47,7 +47,7 @@ from pm_joint_ros.ros.bag import BagWriter, read_run
 from pm_joint_ros.core.metrics import METRIC_KEYS
 from pm_joint_ros.core.run_samples import RunSamples
 from pm_joint_ros.ros.interface import STREAM_QOS
-from pm_joint_ros.sil import run_sil
+from pm_joint_ros.ros.sil_run import run_sil
 
 from ros_harness import new_domain_id, ros_context, spin_until
 from scenario_runs import CONFIG, scenario

@@ -27,7 +27,7 @@ from pm_joint_ros.core.parameters import (build_controller, build_estimating_con
 from pm_joint_ros.core.scenarios import load_scenario
 from pm_joint_ros.core.simulation import simulate
 from pm_joint_ros import study
-from pm_joint_ros.sil import run_sil
+from pm_joint_ros.ros.sil_run import run_sil
 
 from ros_harness import new_domain_id
 from scenario_runs import CONFIG, scenario
