@@ -43,34 +43,15 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .core.control_law import PRESETS, AdaptiveController, Law, OracleInverse
-from .core.metrics import COMPENSATION_KEYS, METRIC_KEYS, compensation_metrics
-from .core.parameters import (ParameterError, build_controller, build_estimating_controller,
-                              build_plant, build_reference)
+from .core.parameters import ParameterError
 from .core.run_samples import RUN_TRACE_KEYS, STUDY_TRACES
 from .core.scenarios import Scenario, load_scenario, scenario_path
-from .core.simulation import SimulationResult, simulate
+from .core.study_runs import (CONTROLLERS, DEADZONE_KEYS, FILE, ORACLE,  # noqa: F401
+                              PRESET_CONTROLLERS, ROW_KEYS, controller_for, row, row_name, run)
 from .output.tables import format_table, markdown_table
 
-FILE = 'file'      # the study's name for the scenario file's own controller
-ORACLE = 'oracle_inverse'
-# LAW:PRESET -> (law, preset); oracle_inverse wraps its law with the true dead-zone's inverse
-PRESET_CONTROLLERS: Dict[str, Tuple[Law, str]] = {
-    'adaptive_nn:default': (Law.ADAPTIVE_NN, 'default'),
-    'adaptive_nn:paper': (Law.ADAPTIVE_NN, 'paper'),
-    'pd:default': (Law.PD, 'default'),
-    'nn_no_compensator:default': (Law.NN_NO_COMPENSATOR, 'default'),
-    f'{ORACLE}:default': (Law.NN_NO_COMPENSATOR, 'default'),
-    'adaptive_inverse:inverse': (Law.ADAPTIVE_INVERSE, 'inverse'),
-    'adaptive_inverse:inverse_valve': (Law.ADAPTIVE_INVERSE, 'inverse_valve'),
-    'adaptive_inverse:inverse_observer': (Law.ADAPTIVE_INVERSE, 'inverse_observer'),
-}
-CONTROLLERS = (FILE,) + tuple(PRESET_CONTROLLERS)
 SCENARIOS = ('case1_no_deadzone', 'case1_deadzone', 'case2_deadzone', 'physical',
              'case1_valve', 'case2_valve', 'case1_encoder', 'case2_encoder', 'physical_encoder')
-DEADZONE_KEYS = ('deadzone_lower', 'deadzone_upper', 'slope_lower', 'slope_upper')
-ROW_KEYS = ('scenario', 'controller', 'gains', 'control_rate', 'duration') + DEADZONE_KEYS \
-    + METRIC_KEYS + COMPENSATION_KEYS
 
 # The random dead-zones, the plants they go on, and what the study compares on them
 RANDOM_RANGES = {'deadzone_lower': (-5.0, -1.0), 'deadzone_upper': (1.0, 6.0),
@@ -84,54 +65,6 @@ RANDOM_JOINT = 'physical'
 JOINT_FACTORS = ('inertia', 'damping', 'radius', 'k0')
 JOINT_FACTOR_RANGE = (0.7, 1.3)
 RANDOM_SUFFIX = re.compile(r'_(rdz|rj)\d+$')
-
-
-def controller_for(scenario: Scenario, name: str):
-    """The study's controller ``name`` (CONTROLLERS), built from the scenario's controller values.
-
-    ``file`` is the scenario's own controller. ``LAW:PRESET`` is LAW with PRESET's gains over the
-    scenario's other controller values (so the valve's command_limit and the velocity_source
-    hold for every row); ``oracle_inverse:default`` is ``nn_no_compensator`` followed by the
-    exact inverse of the scenario's true dead-zone.
-    """
-    if name == FILE:
-        return build_estimating_controller(scenario.controller,
-                                           build_controller(scenario.controller))
-    if name not in PRESET_CONTROLLERS:
-        raise ParameterError(f"controller {name!r} must be one of {', '.join(CONTROLLERS)}")
-    law, preset = PRESET_CONTROLLERS[name]
-    values = {**scenario.controller, **dataclasses.asdict(PRESETS[preset]), 'law': law.value,
-              'preset': preset}
-    controller: AdaptiveController = build_controller(values)
-    if name.startswith(ORACLE):
-        controller = OracleInverse(controller, build_plant(scenario.plant).actuator.deadzone)
-    return build_estimating_controller(values, controller)
-
-
-def row_name(scenario: Scenario, name: str) -> str:
-    """The row's controller: the file's law for its own controller (as ``sil`` names it)."""
-    return str(scenario.controller['law']) if name == FILE else name
-
-
-def run(scenario: Scenario, controller: str, duration: float,
-        control_rate: Optional[float] = None) -> SimulationResult:
-    """Simulate one scenario with one of the study's controllers."""
-    rate = control_rate or scenario.control_rate
-    setup = build_plant(scenario.plant)
-    if control_rate:   # a faster rate needs a plant step no longer than its period
-        setup.integration_step = min(setup.integration_step, 1.0 / rate)
-    return simulate(setup, controller_for(scenario, controller),
-                    build_reference(scenario.controller), rate, duration)
-
-
-def row(scenario: Scenario, controller: str, rate: float, duration: float,
-        result: SimulationResult) -> Dict[str, object]:
-    trace = result.trace
-    return {'scenario': scenario.name, 'controller': row_name(scenario, controller),
-            'gains': 'file' if controller == FILE else 'preset', 'control_rate': rate,
-            'duration': duration, **{key: scenario.plant[key] for key in DEADZONE_KEYS},
-            **result.metrics,
-            **compensation_metrics(trace['t'], trace['u'], trace['v'], trace['u_dl'])}
 
 
 def random_deadzone_scenarios(count: int, seed: int,
