@@ -1,0 +1,167 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""A sweep's runs: one row per run, chunks of runs on a backend, and the summary of the rows.
+
+Each run is the study's run (``study_runs.run``) of the run's scenario and returns its row
+alone (no trace), so a sweep's memory stays flat: the rows are all it keeps. Chunks of runs go
+to a backend: ``run_local`` in this process, or ``run_dask`` on Dask's ``distributed``, a
+``LocalCluster`` of worker processes or a running scheduler. A worker that dies loses nothing:
+the scheduler runs its chunk again elsewhere. Rows do not depend on the backend (the values
+of a run come from its own generator, ``uncertainty.py``).
+"""
+from __future__ import annotations
+
+import logging
+import math
+import os
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .simulation import SimulationResult
+from .study_runs import ROW_KEYS, row, run
+from .uncertainty import BAR_METRICS, UncertaintySet
+
+Row = Dict[str, object]
+SWEEP_KEYS = ('run', 'sweep_seed', 'draw')
+CHUNK = 25                            # runs per task
+PERCENTILES = (5, 50, 95)
+LOW_IS_WORSE = ('corr_udl_eta',)      # the compensator's correlation: the lower, the worse
+WORST_RUNS = 10                       # failing runs listed in the summary, the worst first
+
+
+def columns(uset: UncertaintySet) -> Tuple[str, ...]:
+    """A sweep row's keys: run, seed, draw, the sampled values, then the study's row."""
+    return SWEEP_KEYS + tuple(n for n in uset.names if n not in ROW_KEYS) + ROW_KEYS
+
+
+def run_one(uset: UncertaintySet, run_id: int) -> Tuple[Row, SimulationResult]:
+    """Run ``run_id`` of the sweep: its row and the result with its trace."""
+    scenario, overrides = uset.scenario_of(run_id)
+    result = run(scenario, uset.controller, uset.duration, overrides=overrides)
+    study_row = row(scenario, uset.controller, scenario.control_rate, uset.duration, result)
+    values = {'run': run_id, 'sweep_seed': uset.seed, 'draw': uset.draw_of(run_id),
+              **uset.values(run_id), **study_row}
+    return {key: values[key] for key in columns(uset)}, result
+
+
+def run_chunk(uset: UncertaintySet, run_ids: Sequence[int]) -> List[Row]:
+    """The rows of some runs, one after the other: a backend's task."""
+    return [run_one(uset, i)[0] for i in run_ids]
+
+
+def chunks(run_ids: Sequence[int], size: int = CHUNK) -> List[List[int]]:
+    """``run_ids`` in consecutive chunks of at most ``size``."""
+    return [list(run_ids[k:k + size]) for k in range(0, len(run_ids), size)]
+
+
+def run_local(uset: UncertaintySet, run_ids: Sequence[int],
+              size: int = CHUNK) -> Iterator[List[Row]]:
+    """Each chunk's rows in turn, run in this process."""
+    for ids in chunks(run_ids, size):
+        yield run_chunk(uset, ids)
+
+
+def local_cluster(workers: Optional[int] = None):
+    """A Dask ``LocalCluster`` of ``workers`` processes (default: the cores), one thread each."""
+    from distributed import LocalCluster
+    return LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                        processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+
+
+def run_dask(uset: UncertaintySet, run_ids: Sequence[int], size: int = CHUNK,
+             workers: Optional[int] = None, scheduler: Optional[str] = None,
+             client: Any = None,
+             on_client: Optional[Callable[[Any], None]] = None) -> Iterator[List[Row]]:
+    """Each chunk's rows as it completes, on Dask: ``client``, ``scheduler`` or a LocalCluster.
+
+    Without ``client`` nor ``scheduler`` a LocalCluster of ``workers`` processes is started and
+    closed at the end; ``on_client`` is called with the client once the chunks are submitted.
+    Stopping the iteration (Ctrl-C) cancels the chunks not finished.
+    """
+    from distributed import Client, as_completed
+    cluster = None
+    own = client is None
+    if own:
+        if scheduler:
+            client = Client(scheduler)
+        else:
+            cluster = local_cluster(workers)
+            client = Client(cluster)
+    futures = [client.submit(run_chunk, uset, ids, pure=False) for ids in chunks(run_ids, size)]
+    try:
+        if on_client is not None:
+            on_client(client)
+        for future in as_completed(futures):
+            yield future.result()
+            future.release()
+    finally:
+        client.cancel([f for f in futures if not f.done()])
+        if own:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+def passes(r: Row, bars: Dict[str, float]) -> Dict[str, bool]:
+    """Whether the run is within each bar (a missing metric, as after divergence, is not)."""
+    return {metric: r[metric] is not None and r[metric] <= bound
+            for metric, bound in bars.items()}
+
+
+def failed(r: Row, bars: Dict[str, float]) -> bool:
+    """A run fails if it diverged or is outside any bar."""
+    return bool(r['diverged']) or not all(passes(r, bars).values())
+
+
+def _excess(r: Row, bars: Dict[str, float]) -> float:
+    """How far outside its bars a run is: the largest metric / bound (inf if diverged)."""
+    if r['diverged']:
+        return math.inf
+    ratios = [math.inf if r[m] is None else r[m] / b if b > 0 else
+              (math.inf if r[m] > b else 0.0) for m, b in bars.items()]
+    return max(ratios, default=0.0)
+
+
+def summarize(uset: UncertaintySet, rows: Sequence[Row]) -> Dict[str, object]:
+    """Pass rates per bar and jointly, worst case and percentiles per metric, the worst runs."""
+    rows = sorted(rows, key=lambda r: r['run'])
+    n = len(rows)
+    bars = uset.bars
+    verdicts = [passes(r, bars) for r in rows]
+    summary: Dict[str, object] = {
+        'sweep': str(uset.path), 'scenario': uset.scenario.name, 'controller': uset.controller,
+        'runs': n, 'runs_declared': uset.runs, 'seed': uset.seed, 'duration': uset.duration,
+        'bars': bars,
+        'pass_rate': {m: sum(v[m] for v in verdicts) / n if n else None for m in bars},
+        'diverged': [r['run'] for r in rows if r['diverged']]}
+    joint = [not failed(r, bars) for r in rows]
+    summary['pass_rate_joint'] = sum(joint) / n if n else None
+    summary['passed'] = sum(joint)
+    worst = sorted((r for r in rows if failed(r, bars)), key=lambda r: -_excess(r, bars))
+    summary['worst_runs'] = [r['run'] for r in worst[:WORST_RUNS]]
+    metrics: Dict[str, object] = {}
+    for key in BAR_METRICS:
+        known = [(r[key], r['run']) for r in rows if r[key] is not None]
+        entry: Dict[str, object] = {'missing': n - len(known)}
+        if known:
+            values = np.array([v for v, _ in known], dtype=float)
+            pick = min if key in LOW_IS_WORSE else max
+            value, run_id = pick(known, key=lambda x: x[0])
+            entry.update({'worst': value, 'worst_run': run_id,
+                          **{f'p{p}': float(np.percentile(values, p)) for p in PERCENTILES}})
+        metrics[key] = entry
+    summary['metrics'] = metrics
+    return summary
