@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import List, Set
 
 PACKAGE = Path(__file__).resolve().parents[2] / 'pm_joint_ros'
-COMMANDS = {'sil', 'study', 'bench', 'plot', 'plant', 'controller', 'record'}
+COMMANDS = {'sil', 'study', 'sweep', 'bench', 'plot', 'plant', 'controller', 'record'}
 ROS_IMPORT = re.compile(r'^\s*(import|from)\s+(rclpy|\w+_msgs|\w+_srvs)\b', re.M)
 
 
@@ -72,7 +72,7 @@ def test_output_uses_the_core_only_and_no_ros():
 
 def test_importing_the_core_and_the_study_loads_no_ros_module():
     code = ('import sys, pm_joint_ros.core.simulation, pm_joint_ros.core.parameters, '
-            'pm_joint_ros.study, pm_joint_ros.output.report; print(sorted(m for m in '
+            'pm_joint_ros.study, pm_joint_ros.sweep, pm_joint_ros.output.report; print(sorted(m for m in '
             'sys.modules if "rclpy" in m or m.endswith("_msgs")))')
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == '[]'
