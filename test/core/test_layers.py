@@ -70,9 +70,10 @@ def test_output_uses_the_core_only_and_no_ros():
         assert not ROS_IMPORT.search(path.read_text()), path
 
 
-def test_importing_the_core_and_the_study_loads_no_ros_module():
+def test_importing_the_core_the_study_and_the_sweep_loads_no_ros_module():
     code = ('import sys, pm_joint_ros.core.simulation, pm_joint_ros.core.parameters, '
-            'pm_joint_ros.study, pm_joint_ros.sweep, pm_joint_ros.output.report; print(sorted(m for m in '
-            'sys.modules if "rclpy" in m or m.endswith("_msgs")))')
+            'pm_joint_ros.study, pm_joint_ros.sweep, pm_joint_ros.core.sweep_runs, '
+            'pm_joint_ros.output.report, pm_joint_ros.output.sweep_figures; '
+            'print(sorted(m for m in sys.modules if "rclpy" in m or m.endswith("_msgs")))')
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == '[]'
