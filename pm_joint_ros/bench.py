@@ -25,6 +25,9 @@ Sections:
 * ``compensator``: the paper's static NN2 against the same network solved, as a recurrent
   compensator must, for its fixed point ``u_dl = NN(u_dc - u_dl + u_dr, ...)`` at every step.
 * ``offline``: simulated seconds per wall second of the offline simulation at 1 and 10 kHz.
+* ``sweep``: run-steps per second of today's scalar ``simulate()`` (a study run) and of a sweep
+  of random dead-zones in this process, on one Dask worker and on a worker per core, with the
+  parallel speed-up of a pure-Python loop on the same workers beside it (the machine's ceiling).
 * ``lockstep``: SIL real-time factor in simulated-time lockstep at 1 kHz, one process on a
   SingleThreadedExecutor, on the EventsExecutor, and two processes; the time of one control
   step split into controller, plant and the rest (executor, serialization, DDS).
@@ -58,6 +61,9 @@ from .core.network import sigmoid
 from .core.parameters import build_controller, build_plant, build_reference
 from .core.scenarios import Scenario, load_scenario, scenario_path
 from .core.simulation import simulate
+from .core.study_runs import run as study_run
+from .core.sweep_runs import local_cluster, run_chunk, run_dask, run_local, spin
+from .core.uncertainty import Distribution, UncertaintySet
 from .output.tables import spread_text
 from .ros.controller import ControllerNode
 from .ros.interface import LATEST_QOS, STREAM_QOS, VOLTAGE_COMMAND, keep_discovery_local
@@ -66,7 +72,7 @@ from .ros.processes import EXECUTORS, node_overrides, start_node, stop_children
 
 SCENARIO = 'case1_deadzone'
 WALL_SCENARIO = 'physical'      # at rest on 0 V: late periods cannot make it run away
-SECTIONS = ('controller', 'compensator', 'offline', 'lockstep', 'wall')
+SECTIONS = ('controller', 'compensator', 'offline', 'sweep', 'lockstep', 'wall')
 FIXED_POINT_TOLERANCE = 1e-9    # V, |u_dl(i+1) - u_dl(i)| that ends the fixed-point iteration
 FIXED_POINT_MAX_ITERATIONS = 1000
 
@@ -227,6 +233,69 @@ def plant_advance_us(scenario: Scenario, steps: int) -> float:
     for k in range(steps):
         state = advance(setup.plant, state, 1.0, k * dt, dt, setup.integration_step)
     return (time.perf_counter() - start) / steps * 1e6
+
+
+# sweep -------------------------------------------------------------------------------------
+SWEEP_CONTROLLER = 'adaptive_inverse:inverse'
+SPIN_ITERATIONS = 10_000_000    # about 0.4 s of a pure-Python loop per task
+
+
+def bench_uncertainty_set(scenario: Scenario, runs: int, seconds: float) -> UncertaintySet:
+    """The study's random dead-zones on ``scenario``, ``runs`` of ``seconds``, as a sweep."""
+    ranges = (('deadzone_lower', (-5.0, -1.0)), ('deadzone_upper', (1.0, 6.0)),
+              ('slope_lower', (0.5, 1.5)), ('slope_upper', (0.5, 1.5)))
+    return UncertaintySet(Path('bench'), scenario, SWEEP_CONTROLLER, runs, 1, seconds, {},
+                          tuple(Distribution(n, 'uniform', r) for n, r in ranges))
+
+
+def _timed(work: Callable[[], object]) -> float:
+    start = time.perf_counter()
+    work()
+    return time.perf_counter() - start
+
+
+def bench_sweep(scenario: Scenario, repeats: int, runs: int, seconds: float) -> Dict[str, object]:
+    """Run-steps per second: scalar simulate(), the sweep here, on 1 worker and on every core.
+
+    Beside them, the speed-up of a pure-Python loop (two tasks per core) on the same workers:
+    the machine's ceiling.
+    The clusters are started (and their workers warmed by one run) before the timing.
+    """
+    from distributed import Client
+    uset = bench_uncertainty_set(scenario, runs, seconds)
+    steps = int(round(seconds * scenario.control_rate))
+    ids = list(range(runs))
+    cores = os.cpu_count() or 1
+    one_scenario, _ = uset.scenario_of(0)
+    report: Dict[str, object] = {
+        'runs': runs, 'seconds_per_run': seconds, 'controller': SWEEP_CONTROLLER,
+        'cores': cores, 'spin_iterations': SPIN_ITERATIONS,
+        'scalar_simulate': repeat(lambda: steps / _timed(
+            lambda: study_run(one_scenario, SWEEP_CONTROLLER, seconds)), repeats),
+        'sweep_local': repeat(lambda: runs * steps / _timed(
+            lambda: [r for c in run_local(uset, ids, 1) for r in c]), repeats)}
+    spin_seconds: Dict[int, Dict[str, float]] = {}
+    for workers in sorted({1, cores}):
+        started = time.perf_counter()
+        cluster = local_cluster(workers)
+        client = Client(cluster)
+        try:
+            client.gather(client.map(run_chunk, [uset] * workers, [[0]] * workers, pure=False))
+            report[f'cluster_start_s_{workers}'] = time.perf_counter() - started
+            chunk = max(1, runs // (4 * workers))
+            report[f'sweep_workers_{workers}'] = repeat(lambda: runs * steps / _timed(
+                lambda: [r for c in run_dask(uset, ids, chunk, client=client) for r in c]),
+                repeats)
+            spin_seconds[workers] = repeat(lambda: _timed(lambda: client.gather(client.map(
+                spin, [SPIN_ITERATIONS] * (2 * cores), pure=False))), repeats)
+        finally:
+            client.close()
+            cluster.close()
+    report['spin_s_1'], report[f'spin_s_{cores}'] = spin_seconds[1], spin_seconds[cores]
+    report['spin_speedup'] = spin_seconds[1]['median'] / spin_seconds[cores]['median']
+    report['sweep_speedup'] = report[f'sweep_workers_{cores}']['median'] \
+        / report['sweep_workers_1']['median']
+    return report
 
 
 # SIL ---------------------------------------------------------------------------------------
@@ -400,6 +469,8 @@ def format_report(report: Dict[str, object]) -> str:
         lines += [f"| {r['control_rate']:g} Hz | {spread_text(r['simulated_s_per_wall_s'])} |"
                   for r in report['offline']]
         lines.append('')
+    if 'sweep' in report:
+        lines += _sweep_lines(report['sweep'])
     if 'lockstep' in report:
         lines += ['| SIL lockstep, 1 kHz | real-time factor | µs per step | controller | plant |'
                   ' rest (executor, messages) |', '|---|---|---|---|---|---|']
@@ -423,6 +494,22 @@ def format_report(report: Dict[str, object]) -> str:
     return '\n'.join(lines)
 
 
+def _sweep_lines(s: Dict[str, object]) -> List[str]:
+    cores = s['cores']
+    one = s['scalar_simulate']['median']
+    rows = [('scalar simulate(), one run', s['scalar_simulate']),
+            ('sweep, this process', s['sweep_local']),
+            ('sweep, 1 Dask worker', s['sweep_workers_1']),
+            (f'sweep, {cores} Dask workers', s[f'sweep_workers_{cores}'])]
+    lines = [f"| {s['runs']} runs of {s['seconds_per_run']:g} s, {s['controller']} | "
+             'run-steps per s | x scalar |', '|---|---|---|']
+    lines += [f"| {label} | {spread_text(v)} | {v['median'] / one:.2f} |" for label, v in rows]
+    lines += ['', '| parallel speed-up, 1 -> %d workers | x |' % cores, '|---|---|',
+              f"| the sweep | {s['sweep_speedup']:.2f} |",
+              f"| a pure-Python loop (the ceiling) | {s['spin_speedup']:.2f} |", '']
+    return lines
+
+
 def run(sections: Sequence[str], quick: bool) -> Dict[str, object]:
     scenario = load_scenario(scenario_path(SCENARIO))
     repeats, seconds = (3, 2.0) if quick else (7, 10.0)
@@ -433,6 +520,8 @@ def run(sections: Sequence[str], quick: bool) -> Dict[str, object]:
         report['compensator'] = bench_compensator(scenario, repeats, seconds)
     if 'offline' in sections:
         report['offline'] = bench_offline(scenario, repeats, seconds / 2)
+    if 'sweep' in sections:
+        report['sweep'] = bench_sweep(scenario, min(repeats, 3), 8 if quick else 32, seconds / 2)
     if 'lockstep' in sections:
         measured = report['controller'][0]['step_us']['median'] if 'controller' in report \
             else None

@@ -75,10 +75,17 @@ def run_local(uset: UncertaintySet, run_ids: Sequence[int],
 
 
 def local_cluster(workers: Optional[int] = None):
-    """A Dask ``LocalCluster`` of ``workers`` processes (default: the cores), one thread each."""
+    """A Dask ``LocalCluster`` of ``workers`` processes (default: the cores), one thread each.
+
+    The workers' statistical profiler is off: it samples the running task every 10 ms, taking
+    the GIL from it, for a dashboard the sweep does not open.
+    """
+    import dask
     from distributed import LocalCluster
-    return LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                        processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+    with dask.config.set({'distributed.worker.profile.enabled': False}):
+        return LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                            processes=True, dashboard_address=None,
+                            silence_logs=logging.ERROR)
 
 
 def run_dask(uset: UncertaintySet, run_ids: Sequence[int], size: int = CHUNK,
@@ -165,3 +172,11 @@ def summarize(uset: UncertaintySet, rows: Sequence[Row]) -> Dict[str, object]:
         metrics[key] = entry
     summary['metrics'] = metrics
     return summary
+
+
+def spin(iterations: int) -> int:
+    """A pure-Python loop: its parallel speed-up is the machine's ceiling (bench)."""
+    total = 0
+    for i in range(iterations):
+        total += i
+    return total
