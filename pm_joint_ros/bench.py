@@ -257,9 +257,10 @@ def _timed(work: Callable[[], object]) -> float:
 def bench_sweep(scenario: Scenario, repeats: int, runs: int, seconds: float) -> Dict[str, object]:
     """Run-steps per second: scalar simulate(), the sweep here, on 1 worker and on every core.
 
-    Beside them, the speed-up of a pure-Python loop (two tasks per core) on the same workers:
-    the machine's ceiling.
-    The clusters are started (and their workers warmed by one run) before the timing.
+    The sweep in this process runs its runs one by one (scalar, chunks of 1) and as one batch
+    (the batched core, B = runs); on the workers, in batches of runs / workers. Beside them,
+    the speed-up of a pure-Python loop (two tasks per core) on the same workers: the machine's
+    ceiling. The clusters are started (and their workers warmed by one run) before the timing.
     """
     from distributed import Client
     uset = bench_uncertainty_set(scenario, runs, seconds)
@@ -272,8 +273,10 @@ def bench_sweep(scenario: Scenario, repeats: int, runs: int, seconds: float) -> 
         'cores': cores, 'spin_iterations': SPIN_ITERATIONS,
         'scalar_simulate': repeat(lambda: steps / _timed(
             lambda: study_run(one_scenario, SWEEP_CONTROLLER, seconds)), repeats),
-        'sweep_local': repeat(lambda: runs * steps / _timed(
-            lambda: [r for c in run_local(uset, ids, 1) for r in c]), repeats)}
+        'sweep_local': repeat(lambda: (runs // 8) * steps / _timed(
+            lambda: [r for c in run_local(uset, ids[:runs // 8], 1) for r in c]), 1),
+        'sweep_local_batched': repeat(lambda: runs * steps / _timed(
+            lambda: [r for c in run_local(uset, ids, runs) for r in c]), repeats)}
     spin_seconds: Dict[int, Dict[str, float]] = {}
     for workers in sorted({1, cores}):
         started = time.perf_counter()
@@ -282,7 +285,7 @@ def bench_sweep(scenario: Scenario, repeats: int, runs: int, seconds: float) -> 
         try:
             client.gather(client.map(run_chunk, [uset] * workers, [[0]] * workers, pure=False))
             report[f'cluster_start_s_{workers}'] = time.perf_counter() - started
-            chunk = max(1, runs // (4 * workers))
+            chunk = max(1, runs // workers)
             report[f'sweep_workers_{workers}'] = repeat(lambda: runs * steps / _timed(
                 lambda: [r for c in run_dask(uset, ids, chunk, client=client) for r in c]),
                 repeats)
@@ -498,9 +501,11 @@ def _sweep_lines(s: Dict[str, object]) -> List[str]:
     cores = s['cores']
     one = s['scalar_simulate']['median']
     rows = [('scalar simulate(), one run', s['scalar_simulate']),
-            ('sweep, this process', s['sweep_local']),
-            ('sweep, 1 Dask worker', s['sweep_workers_1']),
-            (f'sweep, {cores} Dask workers', s[f'sweep_workers_{cores}'])]
+            (f"sweep, this process, one by one ({s['runs'] // 8} runs)", s['sweep_local']),
+            (f"sweep, this process, batched (B = {s['runs']})", s['sweep_local_batched']),
+            (f"sweep, 1 Dask worker (B = {s['runs']})", s['sweep_workers_1']),
+            (f"sweep, {cores} Dask workers (B = {s['runs'] // cores})",
+             s[f'sweep_workers_{cores}'])]
     lines = [f"| {s['runs']} runs of {s['seconds_per_run']:g} s, {s['controller']} | "
              'run-steps per s | x scalar |', '|---|---|---|']
     lines += [f"| {label} | {spread_text(v)} | {v['median'] / one:.2f} |" for label, v in rows]
@@ -521,7 +526,8 @@ def run(sections: Sequence[str], quick: bool) -> Dict[str, object]:
     if 'offline' in sections:
         report['offline'] = bench_offline(scenario, repeats, seconds / 2)
     if 'sweep' in sections:
-        report['sweep'] = bench_sweep(scenario, min(repeats, 3), 8 if quick else 32, seconds / 2)
+        report['sweep'] = bench_sweep(scenario, min(repeats, 3), 16 if quick else 400,
+                                      seconds / 5)
     if 'lockstep' in sections:
         measured = report['controller'][0]['step_us']['median'] if 'controller' in report \
             else None

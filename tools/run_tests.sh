@@ -21,17 +21,15 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup_venv.sh
 statuses=()
+core_tests="import sys, pytest
+sys.modules['rclpy'] = None          # import rclpy now raises ImportError
+sys.exit(pytest.main(['test/core', *sys.argv[1:]]))"
 for part in core ros; do
     status=0
     if [ "$part" = core ]; then
-        .venv/bin/python - "$@" <<'PY' || status=$?
-import sys
-
-import pytest
-
-sys.modules['rclpy'] = None          # import rclpy now raises ImportError
-sys.exit(pytest.main(['test/core', *sys.argv[1:]]))
-PY
+        # python -c, not a script on stdin: the sweep's Dask workers are spawned processes,
+        # which re-import a main module that has a file ('<stdin>' has none)
+        .venv/bin/python -c "$core_tests" "$@" || status=$?
     else
         .venv/bin/python -m pytest test/ros test/test_lint.py "$@" || status=$?
     fi

@@ -30,13 +30,16 @@ from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tupl
 
 import numpy as np
 
+from .batch import batch_compatible, simulate_batch
+from .parameters import build_plant, build_reference
+from .scenarios import Scenario
 from .simulation import SimulationResult
-from .study_runs import ROW_KEYS, row, run
+from .study_runs import ROW_KEYS, controller_for, row, run
 from .uncertainty import BAR_METRICS, UncertaintySet
 
 Row = Dict[str, object]
 SWEEP_KEYS = ('run', 'sweep_seed', 'draw')
-CHUNK = 25                            # runs per task
+CHUNK = 100                           # runs per task (and per batch)
 PERCENTILES = (5, 50, 95)
 LOW_IS_WORSE = ('corr_udl_eta',)      # the compensator's correlation: the lower, the worse
 WORST_RUNS = 10                       # failing runs listed in the summary, the worst first
@@ -51,15 +54,36 @@ def run_one(uset: UncertaintySet, run_id: int) -> Tuple[Row, SimulationResult]:
     """Run ``run_id`` of the sweep: its row and the result with its trace."""
     scenario, overrides = uset.scenario_of(run_id)
     result = run(scenario, uset.controller, uset.duration, overrides=overrides)
+    return _sweep_row(uset, run_id, scenario, result), result
+
+
+def _sweep_row(uset: UncertaintySet, run_id: int, scenario: Scenario,
+               result: SimulationResult) -> Row:
     study_row = row(scenario, uset.controller, scenario.control_rate, uset.duration, result)
     values = {'run': run_id, 'sweep_seed': uset.seed, 'draw': uset.draw_of(run_id),
               **uset.values(run_id), **study_row}
-    return {key: values[key] for key in columns(uset)}, result
+    return {key: values[key] for key in columns(uset)}
 
 
-def run_chunk(uset: UncertaintySet, run_ids: Sequence[int]) -> List[Row]:
-    """The rows of some runs, one after the other: a backend's task."""
-    return [run_one(uset, i)[0] for i in run_ids]
+def run_chunk(uset: UncertaintySet, run_ids: Sequence[int], batched: bool = True) -> List[Row]:
+    """The rows of some runs: a backend's task.
+
+    Runs the batched core can take (``batch.batch_compatible``: adaptive_inverse on the
+    normalized plant, exact sensor; one control rate) go through ``simulate_batch`` together,
+    bit-identical to their scalar runs; any other chunk runs one run after the other.
+    """
+    if not batched or len(run_ids) < 2:
+        return [run_one(uset, i)[0] for i in run_ids]
+    drawn = [uset.scenario_of(i) for i in run_ids]
+    setups = [build_plant(s.plant) for s, _ in drawn]
+    controllers = [controller_for(s, uset.controller, o) for s, o in drawn]
+    rates = {s.control_rate for s, _ in drawn}
+    rate = drawn[0][0].control_rate
+    if len(rates) > 1 or not batch_compatible(setups, controllers, rate):
+        return [run_one(uset, i)[0] for i in run_ids]
+    references = [build_reference(s.controller) for s, _ in drawn]
+    results = simulate_batch(setups, controllers, references, rate, uset.duration)
+    return [_sweep_row(uset, i, s, result) for i, (s, _), result in zip(run_ids, drawn, results)]
 
 
 def chunks(run_ids: Sequence[int], size: int = CHUNK) -> List[List[int]]:
