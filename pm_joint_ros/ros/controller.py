@@ -26,8 +26,8 @@ joint_trajectory_controller takes it (``core/trajectory.py``); a refused one lea
 
 The control law is evaluated at the state's own stamp (relative to the first state served), so
 the reference and the error refer to the instant the state was sampled. In wall-clock time the
-timer commands on every tick, from the newest state (held, at the tick's time, when no new one
-came); under simulated time each state is served as it
+timer commands on every tick: from a new state, or again what the last state gave when no new
+one came (on_tick says why); under simulated time each state is served as it
 arrives, its stamp being the instant the plant's clock stands at: that is the controller's half of
 the lockstep (the plant waits for each command), with no timer tick per step.
 """
@@ -85,6 +85,7 @@ class ControllerNode(Node):
         self.served_ns = -1            # stamp of the last state the law was run on
         self.start_ns: Optional[int] = None
         self.stale = False
+        self.last_published: Optional[Tuple[Float64, JointState, Float64MultiArray]] = None
         self.counters: Dict[str, int] = {'ignored_states': 0, 'state_timeouts': 0,
                                          'numeric_resets': 0, 'resets': 0, 'trajectories': 0,
                                          'refused_trajectories': 0}
@@ -176,18 +177,23 @@ class ControllerNode(Node):
             self.serve(self.latest)
 
     def on_tick(self) -> None:
-        """Wall-clock time: a command on every tick, from the newest state.
+        """Wall-clock time: a command on every tick.
 
-        A state not served yet is evaluated at its own stamp. When none came since the last tick,
-        the newest is held, as a sampled controller behind a slower sensor sees it: the law runs
-        on it again at the tick's time, so the reference moves on and the command follows.
+        A state not served yet is served (the law runs on it, at its stamp). When no new state
+        came since the last tick, the law does not run again on the one it has used: it would
+        adapt twice on one measurement and pair a stale state with a newer reference (on
+        physical.yaml that chattered at 2000 V/s). The tick re-publishes what the last state
+        gave instead, so the valve gets a command every period: a zero-order hold of the
+        controller's output, as a sampled controller behind a slower sensor holds it.
         """
         if self._state_timed_out() or self.latest is None:
             return
         if self.latest[0] > self.served_ns:
             self.serve(self.latest)
-        else:
-            self.serve(self.latest, at_ns=self.get_clock().now().nanoseconds)
+        elif self.last_published is not None:
+            for publisher, msg in zip((self.command_pub, self.reference_pub, self.state_pub),
+                                      self.last_published):
+                publisher.publish(msg)
 
     def _state_timed_out(self) -> bool:
         """No valid state for state_timeout: publish 0 V once, warn once, and wait."""
@@ -205,13 +211,13 @@ class ControllerNode(Node):
         self.publish_diagnostics()
         return True
 
-    def serve(self, state: StampedState, at_ns: Optional[int] = None) -> None:
-        """Run the law on one sampled state, at its stamp or ``at_ns``, and publish its outputs."""
+    def serve(self, state: StampedState) -> None:
+        """Run the law on one sampled state, at its stamp, and publish its outputs."""
         stamp_ns, y1, y2 = state
         if self.start_ns is None:
             self.start_ns = 0 if self.sim_time else stamp_ns
         self.served_ns = stamp_ns
-        t = ((stamp_ns if at_ns is None else at_ns) - self.start_ns) / 1e9
+        t = (stamp_ns - self.start_ns) / 1e9
         ref = self.reference.sample(t)
         resets = self.safeguard.numeric_resets
         out = self.controller.step(y1, y2, ref, self.dt)
@@ -219,15 +225,18 @@ class ControllerNode(Node):
             self.counters['numeric_resets'] = self.safeguard.numeric_resets
             self.get_logger().error('the adaptive state became non-finite: weights reset, pd law '
                                     'used for this step', throttle_duration_sec=WARN_EVERY)
-        self.command_pub.publish(Float64(data=out.u))
+        command = Float64(data=out.u)
+        self.command_pub.publish(command)
         stamp = Time(nanoseconds=stamp_ns).to_msg()
-        self.reference_pub.publish(joint_state(stamp, ref.position, ref.velocity,
-                                               ref.acceleration))
+        reference = joint_state(stamp, ref.position, ref.velocity, ref.acceleration)
+        self.reference_pub.publish(reference)
         norms = self.adaptive.norms()
         self.state_msg.data = [out.e1, out.e2, out.r, out.u_dc, out.u_dl, out.u_dr, out.g_hat,
                                *(math.nan if norms[k] is None else norms[k]
                                  for k in ('zeta', 'norm_Va', 'norm_Vb', 'norm_Wb'))]
         self.state_pub.publish(self.state_msg)
+        if not self.sim_time:     # what a tick without a new state publishes again
+            self.last_published = (command, reference, self.state_msg)
 
     def publish_diagnostics(self) -> None:
         problem = 'no valid joint_states: not commanding' if self.stale else ''
