@@ -44,18 +44,23 @@ class Scenario:
         return float(self.controller['control_rate'])
 
 
-def read_parameter_file(path: Union[str, Path]) -> Dict[str, Dict[str, Any]]:
-    """``{node: {name: value}}`` of a ROS 2 parameter file, ``/**`` merged under each node."""
-    path = Path(path)
+def read_yaml(path: Path, what: str) -> Any:
+    """The document of a YAML file; ParameterError naming it (and the line) if unreadable."""
     try:
-        document = yaml.safe_load(path.read_text())
+        return yaml.safe_load(path.read_text())
     except OSError as err:
-        raise ParameterError(f'{path}: cannot read the scenario file: {err.strerror}') from None
+        raise ParameterError(f'{path}: cannot read the {what}: {err.strerror}') from None
     except yaml.YAMLError as err:
         mark = getattr(err, 'problem_mark', None)
         where = f' at line {mark.line + 1}' if mark is not None else ''
         raise ParameterError(f'{path}: malformed YAML{where}: '
                              f'{getattr(err, "problem", None) or err}') from None
+
+
+def read_parameter_file(path: Union[str, Path]) -> Dict[str, Dict[str, Any]]:
+    """``{node: {name: value}}`` of a ROS 2 parameter file, ``/**`` merged under each node."""
+    path = Path(path)
+    document = read_yaml(path, 'scenario file')
     if not isinstance(document, dict):
         raise ParameterError(f'{path}: expected a ROS 2 parameter file '
                              '(node: ros__parameters: ...), got no mapping')

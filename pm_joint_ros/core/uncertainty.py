@@ -43,12 +43,11 @@ from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
-import yaml
 
 from .metrics import COMPENSATION_KEYS, METRIC_KEYS
 from .parameter_fields import ParameterError, ParameterSpec, Value
 from .parameters import SPECS, build_controller, build_plant
-from .scenarios import Scenario, load_scenario, scenario_path
+from .scenarios import Scenario, load_scenario, read_yaml, scenario_path
 from .study_runs import CONTROLLERS
 
 RANDOM_KINDS = ('uniform', 'log_uniform', 'choice', 'scale_uniform')
@@ -236,14 +235,7 @@ def _field(document: Dict[str, Any], key: str, kind: type, default: Any) -> Any:
 def load_uncertainty_set(path: Union[str, Path]) -> UncertaintySet:
     """Read and check a sweep file; every error is ParameterError naming the file and entry."""
     path = Path(path)
-    try:
-        document = yaml.safe_load(path.read_text())
-    except OSError as err:
-        raise ParameterError(f'{path}: cannot read the sweep file: {err.strerror}') from None
-    except yaml.YAMLError as err:
-        mark = getattr(err, 'problem_mark', None)
-        where = f' at line {mark.line + 1}' if mark is not None else ''
-        raise ParameterError(f'{path}: malformed YAML{where}') from None
+    document = read_yaml(path, 'sweep file')
     try:
         if not isinstance(document, dict):
             raise ParameterError('expected a mapping with ' + ', '.join(KEYS))
