@@ -149,24 +149,25 @@ class ControllerNode(Node):
                 raise TrajectoryError(why)
             self.reference = TrajectoryReference(points, start, self.reference)
         except TrajectoryError as err:
-            self.counters['refused_trajectories'] += 1
-            self.get_logger().warning(f'refused joint_trajectory: {err} (the reference stays; '
-                                      f"{self.counters['refused_trajectories']} refused so far)",
-                                      throttle_duration_sec=WARN_EVERY)
+            self._refuse('refused_trajectories',
+                         f'refused joint_trajectory: {err} (the reference stays)')
             return
         self.counters['trajectories'] += 1
         self.get_logger().info(f'following a joint_trajectory of {len(points)} points from '
                                f't = {start:.3f} s to {self.reference.end:.3f} s')
+
+    def _refuse(self, counter: str, what: str) -> None:
+        """Count a refused input and say so in one line, throttled (it may come at 1 kHz)."""
+        self.counters[counter] += 1
+        self.get_logger().warning(f'{what} ({self.counters[counter]} so far)',
+                                  throttle_duration_sec=WARN_EVERY)
 
     def on_joint_states(self, msg: JointState) -> None:
         joint, why = read_joint(msg)
         if joint is not None and joint[1] is None and self.controller.needs_velocity:
             joint, why = None, "no velocity, and velocity_source is 'measured'"
         if joint is None:
-            self.counters['ignored_states'] += 1
-            self.get_logger().warning(f'ignored joint_states: {why} '
-                                      f"({self.counters['ignored_states']} so far)",
-                                      throttle_duration_sec=WARN_EVERY)
+            self._refuse('ignored_states', f'ignored joint_states: {why}')
             return
         self.latest = (Time.from_msg(msg.header.stamp).nanoseconds, joint[0], joint[1])
         self.latest_received = self.get_clock().now()
