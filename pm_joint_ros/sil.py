@@ -38,6 +38,7 @@ from typing import Optional, Sequence  # noqa: E402
 
 from .core.parameters import ParameterError  # noqa: E402
 from .core.scenarios import load_scenario, scenario_path  # noqa: E402
+from .core.study_runs import FILE, row_name  # noqa: E402
 from .output.report import folder_listing, write_run_folder  # noqa: E402
 from .output.tables import format_table  # noqa: E402
 from .ros.bag import STORAGES  # noqa: E402
@@ -95,7 +96,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 2
     late = claim_stop_request()    # a signal while the folder is written: finish it, then 130
     print(file=sys.stderr)
-    row = {'scenario': scenario.name, 'controller': str(scenario.controller['law']),
+    row = {'scenario': scenario.name, 'controller': row_name(scenario, FILE),
            'gains': 'file', 'control_rate': scenario.control_rate,
            'duration': result.simulated_time,
            **result.metrics}

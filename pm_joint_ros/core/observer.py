@@ -180,8 +180,8 @@ class StateEstimatingController:
         # not contain the inverse's estimate D_hat, so an estimate error shows in its r with the
         # sign that corrects it (with D_hat in the model the error is partly explained away
         # and the breakpoints ratchet outward on a plant with a restoring spring)
-        self.intended = ExtendedStateObserver(self.observer.settings) \
-            if self.observer is not None and self.observer.settings.inverse_from_intended \
+        self.intended = ExtendedStateObserver(settings) \
+            if self.observer is not None and settings.inverse_from_intended \
             and getattr(law, 'inverse', None) is not None else None
 
     @property

@@ -16,8 +16,8 @@
 
     controller --ros-args --params-file config/case1_deadzone.yaml [-p use_sim_time:=true]
 
-Runs on a timer of the node's clock at ``control_rate`` (so it follows ``/clock`` under
-``use_sim_time``), from the latest ``joint_states``; publishes ``voltage_command``, ``reference``,
+Serves the latest ``joint_states`` (on a timer at ``control_rate`` in wall-clock time; as each
+state arrives under ``use_sim_time``, see below); publishes ``voltage_command``, ``reference``,
 the labelled ``controller_state`` and, once a second, ``diagnostics`` with its counters. Gains
 change with ``ros2 param set``; ``~/reset`` (std_srvs/Trigger) puts the adaptive weights back to
 their initial values. A ``trajectory_msgs/JointTrajectory`` on ``~/joint_trajectory`` (joint
