@@ -64,10 +64,15 @@ def check_children(children: Sequence[subprocess.Popen]) -> None:
 
 
 def stop_children(children: Sequence[subprocess.Popen]) -> None:
-    """SIGINT to each child's process group (docs/design.md §8), then SIGKILL if it lingers."""
+    """SIGTERM to each child's process group (docs/design.md §8), then SIGKILL if it lingers.
+
+    Not SIGINT: a child still in its interpreter's first imports, before it takes the signals
+    over, would end with a KeyboardInterrupt traceback; SIGTERM's default action ends it quietly,
+    and once it has taken the signals over SIGTERM stops it as SIGINT would.
+    """
     for child in children:
         if child.poll() is None:
-            os.killpg(child.pid, signal.SIGINT)
+            os.killpg(child.pid, signal.SIGTERM)
     for child in children:
         try:
             child.wait(timeout=10)

@@ -26,11 +26,13 @@ import random
 import signal
 import subprocess
 import sys
+import time
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 from rosbags.rosbag2 import Reader
 
+from pm_joint_ros.ros.processes import start_node, stop_children
 from ros_harness import new_domain_id
 from scenario_runs import CONFIG
 
@@ -125,3 +127,16 @@ def test_50_interrupts_at_random_moments_end_cleanly_with_closed_bags(busy_pair,
         results = list(pool.map(run, range(INTERRUPTS)))
     failed = [what for ok, what in results if not ok]
     assert failed == [], '\n'.join(failed)
+
+
+EARLY_STOPS = [i * 0.02 for i in range(16)]     # s after the start: 0 to 0.3 s, its imports
+
+
+@pytest.mark.parametrize('delay', EARLY_STOPS)
+def test_a_child_node_stopped_during_its_first_imports_ends_without_a_traceback(
+        delay, domain_id, capfd):
+    child = start_node('plant', SCENARIO, [], domain_id)
+    time.sleep(delay)
+    stop_children([child])
+    assert child.returncode in (0, -signal.SIGTERM)     # stopped, not killed after 10 s
+    assert 'Traceback' not in capfd.readouterr().err
