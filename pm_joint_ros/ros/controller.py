@@ -17,12 +17,13 @@
     controller --ros-args --params-file config/case1_deadzone.yaml [-p use_sim_time:=true]
 
 Serves the latest ``joint_states`` (on a timer at ``control_rate`` in wall-clock time; as each
-state arrives under ``use_sim_time``, see below); publishes ``voltage_command``, ``reference``,
-the labelled ``controller_state`` and, once a second, ``diagnostics`` with its counters. Gains
-change with ``ros2 param set``; ``~/reset`` (std_srvs/Trigger) puts the adaptive weights back to
-their initial values. A ``trajectory_msgs/JointTrajectory`` on ``~/joint_trajectory`` (joint
-``pm_joint``) replaces the reference from its header stamp on (0: from when it arrives), as
-joint_trajectory_controller takes it (``core/trajectory.py``); a refused one leaves it as it is.
+state arrives under ``use_sim_time``, see below); publishes ``voltage_command``, ``reference``, the
+labelled ``controller_state`` (these two only while someone subscribes) and, once a second,
+``diagnostics`` with its counters. Gains change with ``ros2 param set``; ``~/reset``
+(std_srvs/Trigger) puts the adaptive weights back to their initial values. A
+``trajectory_msgs/JointTrajectory`` on ``~/joint_trajectory`` (joint ``pm_joint``) replaces the
+reference from its header stamp on (0: from when it arrives), as joint_trajectory_controller takes
+it (``core/trajectory.py``); a refused one leaves it as it is.
 
 The control law is evaluated at the state's own stamp (relative to the first state served), so
 the reference and the error refer to the instant the state was sampled. In wall-clock time the
@@ -46,17 +47,20 @@ from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
+from ..core.control_law import ControlOutput
 from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_controller,
                                build_controller_options, build_estimating_controller,
                                build_gains, build_reference)
+from ..core.reference import ReferenceSample
 from ..core.safeguard import SafeguardedController
 from ..core.simulation import period_ns
 from ..core.trajectory import TrajectoryError, TrajectoryReference
 from .node_main import run_node
 from .interface import (CONTROLLER_STATE, CONTROLLER_STATE_LABELS, DIAGNOSTICS,
                         DIAGNOSTICS_PERIOD, JOINT_STATES, JOINT_TRAJECTORY, LATEST_QOS, REFERENCE,
-                        STREAM_QOS, VOLTAGE_COMMAND, diagnostics, joint_state, labelled_array,
-                        quiet_publisher, read_joint, read_trajectory)
+                        QUIET_SUBSCRIPTION, STREAM_QOS, VOLTAGE_COMMAND, diagnostics, heard,
+                        joint_state, labelled_array, quiet_node_internals, quiet_publisher,
+                        read_joint, read_trajectory)
 from .parameters import declare, on_change
 
 WARN_EVERY = 2.0   # s between repeated warnings of one kind
@@ -85,7 +89,8 @@ class ControllerNode(Node):
         self.served_ns = -1            # stamp of the last state the law was run on
         self.start_ns: Optional[int] = None
         self.stale = False
-        self.last_published: Optional[Tuple[Float64, JointState, Float64MultiArray]] = None
+        # what the last state gave: command, stamp, reference, law output (on_tick holds it)
+        self.last_published: Optional[Tuple[Float64, int, ReferenceSample, ControlOutput]] = None
         self.counters: Dict[str, int] = {'ignored_states': 0, 'state_timeouts': 0,
                                          'numeric_resets': 0, 'resets': 0, 'trajectories': 0,
                                          'refused_trajectories': 0}
@@ -98,7 +103,9 @@ class ControllerNode(Node):
         self.diagnostics_pub = quiet_publisher(self, DiagnosticArray, DIAGNOSTICS, 10)
         self.create_subscription(JointState, JOINT_STATES, self.on_joint_states, LATEST_QOS)
         self.create_service(Trigger, '~/reset', self.on_reset)
-        self.create_subscription(JointTrajectory, JOINT_TRAJECTORY, self.on_trajectory, 10)
+        # quiet: a trajectory's publisher is told of an incompatible QoS on its own side
+        self.create_subscription(JointTrajectory, JOINT_TRAJECTORY, self.on_trajectory, 10,
+                                 event_callbacks=QUIET_SUBSCRIPTION)
         if self.sim_time:       # lockstep: a state is served as it arrives (on_joint_states)
             self.create_timer(SIM_TIMEOUT_CHECK, self._state_timed_out)
         else:
@@ -107,6 +114,7 @@ class ControllerNode(Node):
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         on_change(self, CONTROLLER_PARAMETERS, self.values, check=self._check_changes,
                   apply=self._apply_changes)
+        quiet_node_internals(self)
         self.get_logger().info(
             f'{self.options.law} law, preset {self.options.preset}, '
             f"{self.options.control_rate:g} Hz, {'simulated' if self.sim_time else 'wall'} time")
@@ -192,9 +200,7 @@ class ControllerNode(Node):
         if self.latest[0] > self.served_ns:
             self.serve(self.latest)
         elif self.last_published is not None:
-            for publisher, msg in zip((self.command_pub, self.reference_pub, self.state_pub),
-                                      self.last_published):
-                publisher.publish(msg)
+            self._publish_outputs(*self.last_published)
 
     def _state_timed_out(self) -> bool:
         """No valid state for state_timeout: publish 0 V once, warn once, and wait."""
@@ -226,18 +232,24 @@ class ControllerNode(Node):
             self.counters['numeric_resets'] = self.safeguard.numeric_resets
             self.get_logger().error('the adaptive state became non-finite: weights reset, pd law '
                                     'used for this step', throttle_duration_sec=WARN_EVERY)
-        command = Float64(data=out.u)
+        self.last_published = (Float64(data=out.u), stamp_ns, ref, out)
+        self._publish_outputs(*self.last_published)
+
+    def _publish_outputs(self, command: Float64, stamp_ns: int, ref: ReferenceSample,
+                         out: ControlOutput) -> None:
+        """The command; the reference and controller_state to whoever listens (``heard``)."""
         self.command_pub.publish(command)
-        stamp = Time(nanoseconds=stamp_ns).to_msg()
-        reference = joint_state(stamp, ref.position, ref.velocity, ref.acceleration)
-        self.reference_pub.publish(reference)
-        norms = self.adaptive.norms()
-        self.state_msg.data = [out.e1, out.e2, out.r, out.u_dc, out.u_dl, out.u_dr, out.g_hat,
-                               *(math.nan if norms[k] is None else norms[k]
-                                 for k in ('zeta', 'norm_Va', 'norm_Vb', 'norm_Wb'))]
-        self.state_pub.publish(self.state_msg)
-        if not self.sim_time:     # what a tick without a new state publishes again
-            self.last_published = (command, reference, self.state_msg)
+        if heard(self.reference_pub):
+            self.reference_pub.publish(joint_state(Time(nanoseconds=stamp_ns).to_msg(),
+                                                   ref.position, ref.velocity,
+                                                   ref.acceleration))
+        if heard(self.state_pub):
+            norms = self.adaptive.norms()
+            self.state_msg.data = [out.e1, out.e2, out.r, out.u_dc, out.u_dl, out.u_dr,
+                                   out.g_hat, *(math.nan if norms[k] is None else norms[k]
+                                                for k in ('zeta', 'norm_Va', 'norm_Vb',
+                                                          'norm_Wb'))]
+            self.state_pub.publish(self.state_msg)
 
     def publish_diagnostics(self) -> None:
         problem = 'no valid joint_states: not commanding' if self.stale else ''

@@ -64,6 +64,33 @@ def quiet_publisher(node: Node, msg_type: type, topic: str, qos) -> Publisher:
     return node.create_publisher(msg_type, topic, qos, event_callbacks=QUIET_PUBLISHER)
 
 
+def quiet_node_internals(node: Node) -> None:
+    """Take the QoS event handlers off what rclpy's Node makes itself, as QUIET_PUBLISHER does.
+
+    Those are the ``/parameter_events`` publisher's and, under ``use_sim_time``, the time
+    source's ``/clock`` subscription's: four of the twelve handlers of a lockstep pair, each in
+    every wait of the executor (measured: lockstep 1.34x -> 1.85x real time, docs/benchmarks.md).
+    Both topics have rclpy's own publishers and subscribers on the other side, which keep theirs.
+    """
+    internal = [p for p in node.publishers if p.topic_name == '/parameter_events'] + \
+        [s for s in node.subscriptions if s.topic_name == CLOCK]
+    for entity in internal:
+        for handler in entity.event_handlers:
+            node.remove_waitable(handler)
+            handler.destroy()
+        entity.event_handlers.clear()
+
+
+def heard(publisher: Publisher) -> bool:
+    """Whether anyone subscribes: an output only for a listener is not built or sent otherwise.
+
+    As image_transport's lazy publishers: a topic nobody reads costs a message build and a
+    publish per step (about a tenth of a lockstep step). A listener that comes gets the next
+    message, as with any volatile topic.
+    """
+    return publisher.get_subscription_count() > 0
+
+
 def keep_discovery_local() -> None:
     """Discovery on this host only, unless the user chose otherwise (README: Isolation)."""
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')

@@ -17,7 +17,9 @@
     plant --ros-args --params-file config/case1_deadzone.yaml [-p time_mode:=sim]
 
 Subscribes ``voltage_command`` (std_msgs/Float64, the actuator input u in V), holds it, applies
-the input limit and the dead-zone, and publishes ``joint_states`` and ``actuator_output``.
+the input limit and the dead-zone, and publishes ``joint_states`` and ``actuator_output`` (and,
+behind a sensor that is not exact, ``true_joint_states``; these two only while someone
+subscribes).
 In ``sim`` time mode it owns ``/clock`` and advances one control period per command received
 (lockstep); in ``wall`` mode it integrates on a wall timer.
 """
@@ -43,7 +45,7 @@ from ..core.sensor import Sensor
 from ..core.simulation import period_ns
 from .interface import (ACTUATOR_OUTPUT, CLOCK, DIAGNOSTICS, DIAGNOSTICS_PERIOD, JOINT_STATES,
                         LATEST_QOS, STREAM_QOS, TRUE_JOINT_STATES, VOLTAGE_COMMAND, diagnostics,
-                        joint_state, quiet_publisher)
+                        heard, joint_state, quiet_node_internals, quiet_publisher)
 from .node_main import run_node
 from .parameters import declare, on_change
 
@@ -100,6 +102,7 @@ class PlantNode(Node):
             self.last_step_wall = self.steady.now()
             self.create_timer(1.0 / self.options.publish_rate, self.on_wall_timer,
                               clock=self.steady)
+        quiet_node_internals(self)
         self.get_logger().info(
             f'{self.options.model} plant, dead-zone [{self.setup.actuator.deadzone.lower:g}, '
             f'{self.setup.actuator.deadzone.upper:g}] V, {self.options.time_mode} time')
@@ -135,7 +138,8 @@ class PlantNode(Node):
         if isinstance(self.setup.plant, PhysicalPlant) and \
                 self.setup.plant.pressure_clamped(self.output):
             self.counters['pressure_clamped_commands'] += 1
-        self.output_pub.publish(Float64(data=self.output))
+        if heard(self.output_pub):
+            self.output_pub.publish(Float64(data=self.output))
         self.last_command_wall = self.steady.now()
         if self.timed_out:
             self.timed_out = False
@@ -192,7 +196,7 @@ class PlantNode(Node):
         effort = self.setup.plant.drive(self.state[0], self.output)
         self.state_pub.publish(joint_state(stamp, self.measurement.position,
                                            self.measurement.velocity, effort))
-        if self.truth_pub is not None:
+        if self.truth_pub is not None and heard(self.truth_pub):
             self.truth_pub.publish(joint_state(stamp, self.state[0], self.state[1], effort))
 
     # wall-clock time --------------------------------------------------------------------

@@ -13,6 +13,7 @@
 # limitations under the License.
 
 """The plant and controller nodes: parameters, run-time changes, reset, commands by hand."""
+import contextlib
 import subprocess
 import sys
 
@@ -124,67 +125,78 @@ class Listener:
         self.states.append({d.label: v for d, v in zip(msg.layout.dim, msg.data)})
 
 
-def lockstep_pair(context, extra_plant=()):
-    plant = PlantNode(context=context, parameter_overrides=[
-        Parameter('time_mode', value='sim'), *extra_plant])
-    controller = ControllerNode(context=context,
-                                parameter_overrides=[Parameter('use_sim_time', value=True)])
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(plant)
-    executor.add_node(controller)
-    return plant, controller, executor
+@contextlib.contextmanager
+def lockstep_pair(domain_id):
+    """A plant and a controller in lockstep on one executor of a context of their own."""
+    with ros_context(domain_id, CASE1) as context:
+        plant = PlantNode(context=context,
+                          parameter_overrides=[Parameter('time_mode', value='sim')])
+        controller = ControllerNode(context=context,
+                                    parameter_overrides=[Parameter('use_sim_time', value=True)])
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(plant)
+        executor.add_node(controller)
+        try:
+            yield plant, controller, executor
+        finally:
+            executor.shutdown()
+            plant.destroy_node()
+            controller.destroy_node()
 
 
 def test_a_changed_gain_is_in_effect_from_the_next_control_step(domain_id):
-    with ros_context(domain_id, CASE1) as context:
-        plant, controller, executor = lockstep_pair(context)
+    with lockstep_pair(domain_id) as (plant, controller, executor):
         listener = Listener(controller)
-        try:
-            assert spin_until(executor, lambda: len(listener.states) >= 50)
-            result, = controller.set_parameters([Parameter('k', value=6.0)])
-            assert result.successful
-            seen = len(listener.states)
-            assert spin_until(executor, lambda: len(listener.states) >= seen + 3)
-            before, after = listener.states[seen - 1], listener.states[seen]
-            assert before['r'] == pytest.approx(8.0 * before['e1'] + before['e2'])
-            assert after['r'] == pytest.approx(6.0 * after['e1'] + after['e2'])
-        finally:
-            executor.shutdown()
-            plant.destroy_node()
-            controller.destroy_node()
+        assert spin_until(executor, lambda: len(listener.states) >= 50)
+        result, = controller.set_parameters([Parameter('k', value=6.0)])
+        assert result.successful
+        seen = len(listener.states)
+        assert spin_until(executor, lambda: len(listener.states) >= seen + 3)
+        before, after = listener.states[seen - 1], listener.states[seen]
+        assert before['r'] == pytest.approx(8.0 * before['e1'] + before['e2'])
+        assert after['r'] == pytest.approx(6.0 * after['e1'] + after['e2'])
 
 
 def test_controller_state_is_labelled(domain_id):
-    with ros_context(domain_id, CASE1) as context:
-        plant, controller, executor = lockstep_pair(context)
+    with lockstep_pair(domain_id) as (plant, controller, executor):
         msgs = []
         controller.create_subscription(Float64MultiArray, 'controller_state', msgs.append, 10)
-        try:
-            assert spin_until(executor, lambda: msgs)
-            assert tuple(d.label for d in msgs[0].layout.dim) == CONTROLLER_STATE_LABELS
-            assert len(msgs[0].data) == 11
-        finally:
-            executor.shutdown()
-            plant.destroy_node()
-            controller.destroy_node()
+        assert spin_until(executor, lambda: msgs)
+        assert tuple(d.label for d in msgs[0].layout.dim) == CONTROLLER_STATE_LABELS
+        assert len(msgs[0].data) == 11
+
+
+def test_the_nodes_keep_qos_event_handlers_only_on_the_inputs_they_serve(domain_id):
+    """2 handlers (incompatible QoS, incompatible type) on joint_states / voltage_command only."""
+    with lockstep_pair(domain_id) as (plant, controller, executor):
+        inputs = {plant: '/voltage_command', controller: '/joint_states'}
+        for node, topic in inputs.items():
+            served, = [s for s in node.subscriptions if s.topic_name == topic]
+            assert len(served.event_handlers) == 2
+            assert list(node.waitables) == served.event_handlers
+
+
+def test_a_listener_that_comes_mid_run_gets_reference_and_controller_state(domain_id):
+    with lockstep_pair(domain_id) as (plant, controller, executor):
+        assert spin_until(executor, lambda: plant.t_ns >= 50_000_000)    # 50 steps
+        references, states = [], []
+        controller.create_subscription(JointState, 'reference', references.append, 100)
+        controller.create_subscription(Float64MultiArray, 'controller_state', states.append,
+                                       100)
+        assert spin_until(executor, lambda: len(references) >= 3 and len(states) >= 3)
+        assert references[0].header.stamp.nanosec >= 50_000_000
 
 
 def test_reset_service_puts_the_weights_back(domain_id):
-    with ros_context(domain_id, CASE1) as context:
-        plant, controller, executor = lockstep_pair(context)
+    with lockstep_pair(domain_id) as (plant, controller, executor):
         client = controller.create_client(Trigger, '/controller/reset')
-        try:
-            assert spin_until(executor, lambda: controller.adaptive.zeta > 0.1)
-            executor.remove_node(plant)          # no new state: the weights change only by reset
-            assert client.wait_for_service(timeout_sec=10)
-            future = client.call_async(Trigger.Request())
-            assert spin_until(executor, future.done)
-            assert future.result().success
-            assert controller.counters["resets"] == 1 and (controller.adaptive.v_b == -0.1).all()
-        finally:
-            executor.shutdown()
-            plant.destroy_node()
-            controller.destroy_node()
+        assert spin_until(executor, lambda: controller.adaptive.zeta > 0.1)
+        executor.remove_node(plant)          # no new state: the weights change only by reset
+        assert client.wait_for_service(timeout_sec=10)
+        future = client.call_async(Trigger.Request())
+        assert spin_until(executor, future.done)
+        assert future.result().success
+        assert controller.counters["resets"] == 1 and (controller.adaptive.v_b == -0.1).all()
 
 
 @pytest.mark.parametrize('command, moves', [(2.0, 0), (-2.9, 0), (5.0, 1), (-5.0, -1)])
