@@ -22,6 +22,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -79,6 +80,12 @@ def quiet_node_internals(node: Node) -> None:
             node.remove_waitable(handler)
             handler.destroy()
         entity.event_handlers.clear()
+
+
+# A node inside a command (sil's monitor and recorder), configured by the command, not by ROS
+# parameters: no parameter and type-description services, eight entities fewer in every wait.
+UNSERVED_NODE = {'start_parameter_services': False}
+UNSERVED_OVERRIDES = [Parameter('start_type_description_service', value=False)]
 
 
 def heard(publisher: Publisher) -> bool:

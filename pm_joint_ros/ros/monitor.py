@@ -16,8 +16,10 @@
 from __future__ import annotations
 
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 
-from .interface import QUIET_SUBSCRIPTION, REFERENCE, STREAM_QOS, VOLTAGE_COMMAND
+from .interface import (QUIET_SUBSCRIPTION, REFERENCE, STREAM_QOS, UNSERVED_NODE,
+                        UNSERVED_OVERRIDES, VOLTAGE_COMMAND, quiet_node_internals)
 from .run_topics import RunCollector
 
 
@@ -25,15 +27,30 @@ class SilMonitor(Node):
     """Listens to every topic of the run and keeps it as RunSamples, with counts per topic.
 
     ``lockstep``: a run in simulated time, where an instant is complete with its output.
+    ``subscribe`` False: no subscriptions of its own; it is fed the raw messages a recorder takes
+    (``on_raw``), so that a recorded run is listened to once, and the metrics are computed from
+    exactly the messages in the bag.
     """
 
-    def __init__(self, lockstep: bool = False, **kwargs) -> None:
-        super().__init__('sil_monitor', **kwargs)
+    def __init__(self, lockstep: bool = False, subscribe: bool = True, **kwargs) -> None:
+        super().__init__('sil_monitor', **UNSERVED_NODE,
+                         parameter_overrides=UNSERVED_OVERRIDES, **kwargs)
         self.collector = RunCollector(lockstep)
         self.samples = self.collector.samples
-        for topic, (msg_type, callback) in self.collector.handlers().items():
+        handlers = self.collector.handlers()
+        self.raw_handlers = {self.resolve_topic_name(topic): handler
+                             for topic, handler in handlers.items()}
+        for topic, (msg_type, callback) in handlers.items() if subscribe else ():
             self.create_subscription(msg_type, topic, callback, STREAM_QOS,
                                      event_callbacks=QUIET_SUBSCRIPTION)
+        quiet_node_internals(self)
+
+    def on_raw(self, topic: str, data: bytes) -> None:
+        """One serialized message of ``topic`` (absolute name), as a recorder took it."""
+        handler = self.raw_handlers.get(topic)
+        if handler is not None:
+            msg_type, callback = handler
+            callback(deserialize_message(data, msg_type))
 
     def controller_is_up(self) -> bool:
         return self.count_publishers(REFERENCE) > 0 and self.count_publishers(VOLTAGE_COMMAND) > 0

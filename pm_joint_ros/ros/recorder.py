@@ -37,7 +37,7 @@ import importlib
 import sys
 import time
 from pathlib import Path
-from typing import Dict, List, Optional, Tuple, Type
+from typing import Callable, Dict, List, Optional, Tuple, Type
 
 from diagnostic_msgs.msg import DiagnosticArray
 import rclpy
@@ -50,7 +50,7 @@ from rclpy.subscription import Subscription
 from ..core.parameter_fields import ParameterError, build, check_fields, parameter, specs_of
 from ..core.parameters import CONTROLLER_PARAMETERS, PLANT_PARAMETERS
 from .bag import STORAGES, BagError, BagWriter
-from .interface import DIAGNOSTICS, QUIET_SUBSCRIPTION, STREAM_QOS
+from .interface import DIAGNOSTICS, QUIET_SUBSCRIPTION, STREAM_QOS, quiet_node_internals
 from .node_main import run_node
 from .parameters import declare
 from .run_topics import RUN_TOPIC_TYPES, type_name
@@ -99,8 +99,10 @@ RECORDER_PARAMETERS = specs_of(RecorderOptions)
 class RecorderNode(Node):
     """Records the chosen topics into one bag; see the module docstring."""
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, tap: Optional[Callable[[str, bytes], None]] = None, **kwargs) -> None:
+        """``tap``: called with (topic, raw message) after each message is written."""
         super().__init__('recorder', **kwargs)
+        self.tap = tap
         shared = [s.name for s in PLANT_PARAMETERS + CONTROLLER_PARAMETERS]
         options = build(RecorderOptions, declare(self, RECORDER_PARAMETERS, shared))
         topics = options.topics
@@ -124,6 +126,7 @@ class RecorderNode(Node):
         self.create_timer(options.flush_period, self.bag.flush, clock=steady)
         if self.pending:
             self.discovery = self.create_timer(DISCOVERY_PERIOD, self.discover, clock=steady)
+        quiet_node_internals(self)
         self.get_logger().info(f'recording {len(topics)} topics to {self.bag.path} '
                                f'({options.storage})')
 
@@ -158,6 +161,8 @@ class RecorderNode(Node):
             offered = [i.qos_profile for i in self.get_publishers_info_by_topic(topic)]
             self.bag.add_topic(topic, self.types[topic], offered)
         self.bag.write(topic, stamp, data)
+        if self.tap is not None:
+            self.tap(topic, data)
 
     def on_messages(self, topic: str, subscription: Subscription, data: bytes) -> None:
         """Write the message the executor took, then the ones queued behind it (up to a bound)."""

@@ -24,7 +24,7 @@ import subprocess
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Dict, List, Optional, Sequence
+from typing import Callable, Dict, List, Optional
 
 import rclpy
 from rclpy.context import Context
@@ -37,6 +37,7 @@ from ..core.run_samples import RunSamples
 from ..core.scenarios import load_scenario
 from ..core.stop_request import StopRequest, claim_stop_request
 from .controller import ControllerNode
+from .interface import UNSERVED_NODE, UNSERVED_OVERRIDES
 from .monitor import SilMonitor
 from .plant import PlantNode
 from .processes import EXECUTORS, check_children, node_overrides, start_node, stop_children
@@ -69,8 +70,10 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
 
     SIGINT (Ctrl-C) or SIGTERM ends it with the results so far.
 
-    With ``bag``, a recorder writes the run there (``storage`` mcap or sqlite3); the plant
-    then waits for it as a third listener before the first step, so the bag holds every message.
+    With ``bag``, a recorder writes the run there (``storage`` mcap or sqlite3), and the monitor
+    listens through it (``SilMonitor.on_raw``): the plant waits for it before the first step, the
+    bag holds every message the metrics are computed from, and the run has one listener per
+    topic, not two.
     ``executor_kind`` 'events' spins this process's nodes on rclpy's EventsExecutor (through
     ``spin_once``: its ``spin`` is unsafe, docs/design.md §8) instead of the
     SingleThreadedExecutor.
@@ -83,18 +86,20 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
     executor = EXECUTORS[executor_kind](context=context)
     nodes: List[Node] = []
     children: List[subprocess.Popen] = []
-    overrides = node_overrides(time_mode, real_time_factor, subscribers=3 if bag else 2)
+    overrides = node_overrides(time_mode, real_time_factor, subscribers=2)
     interrupted = False
     recorder: Optional[RecorderNode] = None
     stop = claim_stop_request()
     started = time.monotonic()
     try:
-        monitor = SilMonitor(time_mode == 'sim', context=context)
+        monitor = SilMonitor(time_mode == 'sim', subscribe=bag is None, context=context)
         nodes.append(monitor)
         if bag is not None:
-            recorder = RecorderNode(context=context, parameter_overrides=[
-                Parameter('output', value=str(bag)), Parameter('storage', value=storage),
-                *overrides['controller']])
+            recorder = RecorderNode(tap=monitor.on_raw, context=context, **UNSERVED_NODE,
+                                    parameter_overrides=[
+                                        Parameter('output', value=str(bag)),
+                                        Parameter('storage', value=storage),
+                                        *overrides['controller'], *UNSERVED_OVERRIDES])
             nodes.append(recorder)
         if processes:
             children.append(start_node('controller', scenario_file, overrides['controller'],
@@ -127,7 +132,7 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
         try:
             stop_children(children)
             if recorder is not None and context.ok():
-                _drain(executor, nodes, monitor, recorder)
+                recorder.drain()     # what its subscriptions still hold, into the bag
         finally:
             executor.shutdown()
             for node in nodes:
@@ -139,28 +144,6 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
     simulated = samples.instants() / scenario.control_rate
     return SilResult(samples, samples.metrics(), wall, simulated, interrupted,
                      dict(monitor.collector.counts))
-
-
-def _drain(executor, nodes: Sequence[Node], monitor: SilMonitor,
-           recorder: RecorderNode) -> None:
-    """Stop the run's producers, then spin until the recorder has what the monitor has.
-
-    Both listen reliably, so once their counts agree and nothing new arrives for a spin, the
-    bag holds exactly the messages the metrics were computed from.
-    """
-    for node in nodes:
-        if node is not monitor and node is not recorder:
-            executor.remove_node(node)
-    deadline = time.monotonic() + STARTUP_TIMEOUT
-    seen = None
-    while time.monotonic() < deadline:
-        recorded = recorder.bag.counts()
-        counts = {topic: (n, recorded.get(recorder.resolve_topic_name(topic), 0))
-                  for topic, n in monitor.collector.counts.items()}
-        if counts == seen and all(live == kept for live, kept in counts.values()):
-            return
-        seen = counts
-        executor.spin_once(timeout_sec=0.05)
 
 
 def _spin_until(executor, node: Node, condition, what: str, stop: StopRequest) -> None:
