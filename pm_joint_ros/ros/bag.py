@@ -28,7 +28,6 @@ from typing import Callable, Dict, List, Sequence, Tuple
 
 from rclpy.duration import Duration
 from rclpy.qos import QoSProfile
-from rclpy.serialization import deserialize_message
 from rosbags.interfaces import (Connection, Qos, QosDurability, QosHistory, QosLiveliness,
                                 QosReliability, QosTime)
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
@@ -131,17 +130,16 @@ def read_run(path: Path) -> BagRun:
             handlers = _handlers_by_topic(path, list(topics), collector)
             for connection, _, data in reader.messages():
                 if connection.topic in handlers:
-                    msg_type, callback = handlers[connection.topic]
-                    callback(deserialize_message(bytes(data), msg_type))
+                    handlers[connection.topic](bytes(data))
     except (ReaderError, OSError) as err:
         raise BagError(f'{path}: not a readable rosbag2 bag ({err})') from None
     return BagRun(path, collector, topics)
 
 
 def _handlers_by_topic(path: Path, topics: List[str],
-                       collector: RunCollector) -> Dict[str, Tuple[type, Callable]]:
-    """Bag topic -> the collector's (type, callback), matched on the last name component."""
-    handlers = collector.handlers()
+                       collector: RunCollector) -> Dict[str, Callable[[bytes], None]]:
+    """Bag topic -> the collector's raw callback, matched on the last name component."""
+    handlers = collector.raw_handlers()
     suffixes = [topic.rsplit('/', 1)[-1] for topic in topics]
     missing = [name for name in NEEDED_TOPICS if name not in suffixes]
     if missing:

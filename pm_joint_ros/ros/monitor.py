@@ -16,7 +16,6 @@
 from __future__ import annotations
 
 from rclpy.node import Node
-from rclpy.serialization import deserialize_message
 
 from .interface import (QUIET_SUBSCRIPTION, REFERENCE, STREAM_QOS, UNSERVED_NODE,
                         UNSERVED_OVERRIDES, VOLTAGE_COMMAND, quiet_node_internals)
@@ -37,10 +36,9 @@ class SilMonitor(Node):
                          parameter_overrides=UNSERVED_OVERRIDES, **kwargs)
         self.collector = RunCollector(lockstep)
         self.samples = self.collector.samples
-        handlers = self.collector.handlers()
         self.raw_handlers = {self.resolve_topic_name(topic): handler
-                             for topic, handler in handlers.items()}
-        for topic, (msg_type, callback) in handlers.items() if subscribe else ():
+                             for topic, handler in self.collector.raw_handlers().items()}
+        for topic, (msg_type, callback) in self.collector.handlers().items() if subscribe else ():
             self.create_subscription(msg_type, topic, callback, STREAM_QOS,
                                      event_callbacks=QUIET_SUBSCRIPTION)
         quiet_node_internals(self)
@@ -49,8 +47,7 @@ class SilMonitor(Node):
         """One serialized message of ``topic`` (absolute name), as a recorder took it."""
         handler = self.raw_handlers.get(topic)
         if handler is not None:
-            msg_type, callback = handler
-            callback(deserialize_message(data, msg_type))
+            handler(data)
 
     def controller_is_up(self) -> bool:
         return self.count_publishers(REFERENCE) > 0 and self.count_publishers(VOLTAGE_COMMAND) > 0

@@ -20,8 +20,10 @@ it deserializes, so metrics computed from a recording are the same code as the l
 from __future__ import annotations
 
 from collections import Counter
-from typing import Callable, Dict, Tuple, Type
+from functools import partial
+from typing import Callable, Dict, Iterator, Mapping, Optional, Tuple, Type
 
+from rclpy.serialization import deserialize_message
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -44,6 +46,37 @@ def type_name(msg_type: Type) -> str:
     return f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
 
 
+class LabelledValues(Mapping[str, float]):
+    """A serialized controller_state's labelled values, decoded when first read.
+
+    A run keeps only its latest controller_state, and decoding one (eleven labels) costs about
+    40 µs, a step's worth of the controller's law: every one but the last would be thrown away.
+    """
+
+    def __init__(self, data: bytes) -> None:
+        self.data = data
+        self.values: Optional[Dict[str, float]] = None
+
+    def _decoded(self) -> Dict[str, float]:
+        if self.values is None:
+            msg = deserialize_message(self.data, Float64MultiArray)
+            self.values = {d.label: v for d, v in zip(msg.layout.dim, msg.data)}
+        return self.values
+
+    def __getitem__(self, label: str) -> float:
+        return self._decoded()[label]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._decoded())
+
+    def __len__(self) -> int:
+        return len(self._decoded())
+
+
+def _decode(msg_type: Type, callback: Callable, data: bytes) -> None:
+    callback(deserialize_message(data, msg_type))
+
+
 class RunCollector:
     """Keeps the messages of one run as RunSamples, and how many came per topic."""
 
@@ -60,6 +93,13 @@ class RunCollector:
                 VOLTAGE_COMMAND: (Float64, self.on_command),
                 ACTUATOR_OUTPUT: (Float64, self.on_output),
                 CONTROLLER_STATE: (Float64MultiArray, self.on_controller_state)}
+
+    def raw_handlers(self) -> Dict[str, Callable[[bytes], None]]:
+        """Topic -> callback of a serialized message (as a recorder or a bag holds it)."""
+        handlers = {topic: partial(_decode, msg_type, callback)
+                    for topic, (msg_type, callback) in self.handlers().items()}
+        handlers[CONTROLLER_STATE] = self.on_raw_controller_state
+        return handlers
 
     def on_state(self, msg: JointState) -> None:
         self.counts[JOINT_STATES] += 1
@@ -95,3 +135,7 @@ class RunCollector:
     def on_controller_state(self, msg: Float64MultiArray) -> None:
         self.counts[CONTROLLER_STATE] += 1
         self.samples.controller_state = {d.label: v for d, v in zip(msg.layout.dim, msg.data)}
+
+    def on_raw_controller_state(self, data: bytes) -> None:
+        self.counts[CONTROLLER_STATE] += 1
+        self.samples.controller_state = LabelledValues(data)
