@@ -60,7 +60,7 @@ from .interface import (CONTROLLER_STATE, CONTROLLER_STATE_LABELS, DIAGNOSTICS,
                         DIAGNOSTICS_PERIOD, JOINT_STATES, JOINT_TRAJECTORY, LATEST_QOS, REFERENCE,
                         QUIET_SUBSCRIPTION, STREAM_QOS, VOLTAGE_COMMAND, diagnostics, heard,
                         joint_state, labelled_array, quiet_node_internals, quiet_publisher,
-                        read_joint, read_trajectory)
+                        nanoseconds_of, read_joint, read_trajectory, stamp_of)
 from .parameters import declare, on_change
 
 WARN_EVERY = 2.0   # s between repeated warnings of one kind
@@ -97,6 +97,7 @@ class ControllerNode(Node):
 
         self.command_pub = quiet_publisher(self, Float64, VOLTAGE_COMMAND, STREAM_QOS)
         self.reference_pub = quiet_publisher(self, JointState, REFERENCE, STREAM_QOS)
+        self.reference_msg = joint_state(stamp_of(0), 0.0, 0.0, 0.0)     # filled for each one
         self.state_pub = quiet_publisher(self, Float64MultiArray, CONTROLLER_STATE, STREAM_QOS)
         self.state_msg = labelled_array(CONTROLLER_STATE_LABELS,     # its layout, built once
                                         [0.0] * len(CONTROLLER_STATE_LABELS))
@@ -148,7 +149,7 @@ class ControllerNode(Node):
     def on_trajectory(self, msg: JointTrajectory) -> None:
         """Follow a trajectory from its header stamp (0: from now on), or refuse it."""
         points, why = read_trajectory(msg)
-        stamp_ns = Time.from_msg(msg.header.stamp).nanoseconds or \
+        stamp_ns = nanoseconds_of(msg.header.stamp) or \
             self.get_clock().now().nanoseconds
         origin = self.start_ns if self.start_ns is not None else (0 if self.sim_time else None)
         start = (stamp_ns - origin) / 1e9 if origin is not None else 0.0
@@ -177,7 +178,7 @@ class ControllerNode(Node):
         if joint is None:
             self._refuse('ignored_states', f'ignored joint_states: {why}')
             return
-        self.latest = (Time.from_msg(msg.header.stamp).nanoseconds, joint[0], joint[1])
+        self.latest = (nanoseconds_of(msg.header.stamp), joint[0], joint[1])
         self.latest_received = self.get_clock().now()
         if self.stale:
             self.stale = False
@@ -240,9 +241,9 @@ class ControllerNode(Node):
         """The command; the reference and controller_state to whoever listens (``heard``)."""
         self.command_pub.publish(command)
         if heard(self.reference_pub):
-            self.reference_pub.publish(joint_state(Time(nanoseconds=stamp_ns).to_msg(),
-                                                   ref.position, ref.velocity,
-                                                   ref.acceleration))
+            self.reference_pub.publish(joint_state(stamp_of(stamp_ns), ref.position,
+                                                   ref.velocity, ref.acceleration,
+                                                   self.reference_msg))
         if heard(self.state_pub):
             norms = self.adaptive.norms()
             self.state_msg.data = [out.e1, out.e2, out.r, out.u_dc, out.u_dl, out.u_dr,

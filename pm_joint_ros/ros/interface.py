@@ -19,6 +19,7 @@ import math
 import os
 from typing import Dict, List, Optional, Sequence, Tuple
 
+from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
@@ -103,11 +104,27 @@ def keep_discovery_local() -> None:
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
 
-def joint_state(stamp, position: float, velocity: Optional[float], effort: float) -> JointState:
-    """``pm_joint``'s state; velocity None: an empty velocity array (no velocity sensor)."""
-    msg = JointState()
+def stamp_of(nanoseconds: int) -> TimeMsg:
+    """The stamp of a time in ns >= 0, as ``Time(nanoseconds=...).to_msg()``, a third the cost."""
+    return TimeMsg(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
+
+
+def nanoseconds_of(stamp: TimeMsg) -> int:
+    """A stamp in ns, as ``Time.from_msg(stamp).nanoseconds`` at a third the cost."""
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def joint_state(stamp, position: float, velocity: Optional[float], effort: float,
+                msg: Optional[JointState] = None) -> JointState:
+    """``pm_joint``'s state; velocity None: an empty velocity array (no velocity sensor).
+
+    ``msg``: a message of an earlier call, filled anew (a node's publisher of one per step
+    saves half the cost of building it; rclpy serializes a message as it publishes it).
+    """
+    if msg is None:
+        msg = JointState()
+        msg.name = [JOINT_NAME]
     msg.header.stamp = stamp
-    msg.name = [JOINT_NAME]
     msg.position = [position]
     msg.velocity = [] if velocity is None else [velocity]
     msg.effort = [effort]

@@ -31,7 +31,6 @@ from typing import Optional
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.time import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
@@ -45,7 +44,8 @@ from ..core.sensor import Sensor
 from ..core.simulation import period_ns
 from .interface import (ACTUATOR_OUTPUT, CLOCK, DIAGNOSTICS, DIAGNOSTICS_PERIOD, JOINT_STATES,
                         LATEST_QOS, STREAM_QOS, TRUE_JOINT_STATES, VOLTAGE_COMMAND, diagnostics,
-                        heard, joint_state, quiet_node_internals, quiet_publisher)
+                        heard, joint_state, quiet_node_internals, quiet_publisher,
+                        stamp_of)
 from .node_main import run_node
 from .parameters import declare, on_change
 
@@ -79,6 +79,7 @@ class PlantNode(Node):
         self.awaiting_command = False       # lockstep: a state is out, its command not yet in
 
         self.state_pub = quiet_publisher(self, JointState, JOINT_STATES, STREAM_QOS)
+        self.state_msg = joint_state(stamp_of(0), 0.0, None, 0.0)    # filled for each state
         self.output_pub = quiet_publisher(self, Float64, ACTUATOR_OUTPUT, STREAM_QOS)
         self.diagnostics_pub = quiet_publisher(self, DiagnosticArray, DIAGNOSTICS, 10)
         # the true state beside the measurement, for metrics and recordings (not with an exact
@@ -91,6 +92,7 @@ class PlantNode(Node):
                   apply=self._apply_parameters)
         if self.sim_mode:
             self.clock_pub = quiet_publisher(self, ClockMsg, CLOCK, 10)
+            self.clock_msg = ClockMsg()
             self.waiting_since = self.steady.now()
             self.pending: Optional[int] = None   # wall ns at which the next state is due
             self.wall_start = self.steady.now()
@@ -185,17 +187,18 @@ class PlantNode(Node):
             self.publish_state()      # a command may be lost to discovery: ask again
 
     def publish_state(self) -> None:
-        stamp = Time(nanoseconds=self.t_ns).to_msg()
+        stamp = stamp_of(self.t_ns)
         self.waiting_since = self.steady.now()
         self.awaiting_command = True
         self._publish_joint(stamp)
-        self.clock_pub.publish(ClockMsg(clock=stamp))
+        self.clock_msg.clock = stamp
+        self.clock_pub.publish(self.clock_msg)
 
     def _publish_joint(self, stamp) -> None:
         """joint_states with the measurement (and true_joint_states with the truth)."""
         effort = self.setup.plant.drive(self.state[0], self.output)
         self.state_pub.publish(joint_state(stamp, self.measurement.position,
-                                           self.measurement.velocity, effort))
+                                           self.measurement.velocity, effort, self.state_msg))
         if self.truth_pub is not None and heard(self.truth_pub):
             self.truth_pub.publish(joint_state(stamp, self.state[0], self.state[1], effort))
 
@@ -221,7 +224,7 @@ class PlantNode(Node):
 
     def publish_diagnostics(self) -> None:
         problem = 'no voltage_command: applying 0 V' if self.timed_out else ''
-        stamp = Time(nanoseconds=self.t_ns).to_msg() if self.sim_mode else \
+        stamp = stamp_of(self.t_ns) if self.sim_mode else \
             self.get_clock().now().to_msg()
         self.diagnostics_pub.publish(diagnostics(self.get_name(), stamp, self.counters, problem))
 

@@ -24,14 +24,13 @@ from functools import partial
 from typing import Callable, Dict, Iterator, Mapping, Optional, Tuple, Type
 
 from rclpy.serialization import deserialize_message
-from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
 
 from ..core.run_samples import RunSamples
 from .interface import (ACTUATOR_OUTPUT, CLOCK, CONTROLLER_STATE, JOINT_STATES, REFERENCE,
-                        TRUE_JOINT_STATES, VOLTAGE_COMMAND, read_joint)
+                        TRUE_JOINT_STATES, VOLTAGE_COMMAND, nanoseconds_of, read_joint)
 
 # Every topic of docs/design.md §7 with its message type: what the recorder records by default.
 RUN_TOPIC_TYPES: Dict[str, Type] = {
@@ -117,11 +116,11 @@ class RunCollector:
     def _keep_state(self, msg: JointState) -> None:
         joint, _ = read_joint(msg)
         if joint is not None:
-            self.samples.states[Time.from_msg(msg.header.stamp).nanoseconds] = joint[:2]
+            self.samples.states[nanoseconds_of(msg.header.stamp)] = joint[:2]
 
     def on_reference(self, msg: JointState) -> None:
         self.counts[REFERENCE] += 1
-        self.samples.references.append((Time.from_msg(msg.header.stamp).nanoseconds,
+        self.samples.references.append((nanoseconds_of(msg.header.stamp),
                                         msg.position[0], msg.velocity[0]))
 
     def on_command(self, msg: Float64) -> None:

@@ -20,6 +20,7 @@ import sys
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
+from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
@@ -27,7 +28,7 @@ from std_srvs.srv import Trigger
 from pm_joint_ros.core.parameter_fields import parameters_markdown
 from pm_joint_ros.ros.controller import ControllerNode
 from pm_joint_ros.core.parameters import CONTROLLER_PARAMETERS, PLANT_PARAMETERS
-from pm_joint_ros.ros.interface import CONTROLLER_STATE_LABELS
+from pm_joint_ros.ros.interface import CONTROLLER_STATE_LABELS, nanoseconds_of, stamp_of
 from pm_joint_ros.ros.parameter_list import NODE_PARAMETER_CLASSES
 from pm_joint_ros.ros.plant import PlantNode
 
@@ -235,3 +236,9 @@ def test_docs_parameters_md_lists_every_parameter_of_the_three_nodes_as_declared
     assert (CONFIG.parent / 'docs' / 'parameters.md').read_text() == \
         parameters_markdown(NODE_PARAMETER_CLASSES)
     assert list(NODE_PARAMETER_CLASSES) == ['controller', 'plant', 'recorder']
+
+
+@pytest.mark.parametrize('nanoseconds', [0, 1, 999_999_999, 1_500_000_000, 2 ** 40 + 7])
+def test_stamps_are_those_of_rclpy_time(nanoseconds):
+    assert stamp_of(nanoseconds) == Time(nanoseconds=nanoseconds).to_msg()
+    assert nanoseconds_of(stamp_of(nanoseconds)) == nanoseconds
