@@ -38,8 +38,10 @@ class SilMonitor(Node):
         self.samples = self.collector.samples
         self.raw_handlers = {self.resolve_topic_name(topic): handler
                              for topic, handler in self.collector.raw_handlers().items()}
-        for topic, (msg_type, callback) in self.collector.handlers().items() if subscribe else ():
-            self.create_subscription(msg_type, topic, callback, STREAM_QOS,
+        # raw, as the recorder's: each message is decoded by the collector, and only if used
+        types = {topic: msg_type for topic, (msg_type, _) in self.collector.handlers().items()}
+        for topic, handler in self.collector.raw_handlers().items() if subscribe else ():
+            self.create_subscription(types[topic], topic, handler, STREAM_QOS, raw=True,
                                      event_callbacks=QUIET_SUBSCRIPTION)
         quiet_node_internals(self)
 
