@@ -22,9 +22,12 @@ python="${PYTHON:-python3}"
 if [ ! -x .venv/bin/python ]; then
     "$python" -m venv .venv
 fi
-stamp=".venv/.installed-$( (echo "$requirements"; cat requirements*.txt setup.py) | sha256sum | cut -c1-16)"
+stamp=".venv/.installed-$( (echo "$requirements"; cat requirements*.txt setup.py "$0") | sha256sum | cut -c1-16)"
 if [ ! -e "$stamp" ]; then
     .venv/bin/python -m pip install --quiet --disable-pip-version-check -r "$requirements"
-    .venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
+    # compat: the .pth holds the project's path, not an import hook (setuptools' default finder
+    # costs a Python start 0.12 s, the window in which a signal is still Python's own, not ours)
+    .venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps -e . \
+        --config-settings editable_mode=compat
     touch "$stamp"
 fi

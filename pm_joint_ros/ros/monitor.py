@@ -19,7 +19,7 @@ from rclpy.node import Node
 
 from .interface import (QUIET_SUBSCRIPTION, REFERENCE, STREAM_QOS, UNSERVED_NODE,
                         UNSERVED_OVERRIDES, VOLTAGE_COMMAND, quiet_node_internals)
-from .run_topics import RunCollector
+from .run_topics import RUN_TOPIC_TYPES, RunCollector
 
 
 class SilMonitor(Node):
@@ -39,9 +39,8 @@ class SilMonitor(Node):
         self.raw_handlers = {self.resolve_topic_name(topic): handler
                              for topic, handler in self.collector.raw_handlers().items()}
         # raw, as the recorder's: each message is decoded by the collector, and only if used
-        types = {topic: msg_type for topic, (msg_type, _) in self.collector.handlers().items()}
         for topic, handler in self.collector.raw_handlers().items() if subscribe else ():
-            self.create_subscription(types[topic], topic, handler, STREAM_QOS, raw=True,
+            self.create_subscription(RUN_TOPIC_TYPES[topic], topic, handler, STREAM_QOS, raw=True,
                                      event_callbacks=QUIET_SUBSCRIPTION)
         quiet_node_internals(self)
 

@@ -14,14 +14,15 @@
 
 """The run's topics (docs/design.md §7) to RunSamples: one code path, live and from a bag.
 
-The SIL monitor feeds this collector from its subscriptions, the bag reader from the messages
-it deserializes, so metrics computed from a recording are the same code as the live ones.
+The SIL monitor feeds this collector the serialized messages of its subscriptions (or of the
+recorder's), the bag reader those of the bag, so metrics computed from a recording are the same
+code as the live ones.
 """
 from __future__ import annotations
 
 from collections import Counter
 from functools import partial
-from typing import Callable, Dict, Iterator, Mapping, Optional, Tuple, Type
+from typing import Callable, Dict, Iterator, Mapping, Optional, Type
 
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
@@ -84,20 +85,18 @@ class RunCollector:
         self.counts: Counter = Counter()
         self.truth = False     # true_joint_states seen: the metrics use it, not joint_states
 
-    def handlers(self) -> Dict[str, Tuple[Type, Callable]]:
-        """Topic (relative name) -> (message type, callback) of every topic the metrics need."""
-        return {JOINT_STATES: (JointState, self.on_state),
-                TRUE_JOINT_STATES: (JointState, self.on_true_state),
-                REFERENCE: (JointState, self.on_reference),
-                VOLTAGE_COMMAND: (Float64, self.on_command),
-                ACTUATOR_OUTPUT: (Float64, self.on_output),
-                CONTROLLER_STATE: (Float64MultiArray, self.on_controller_state)}
-
     def raw_handlers(self) -> Dict[str, Callable[[bytes], None]]:
-        """Topic -> callback of a serialized message (as a recorder or a bag holds it)."""
-        handlers = {topic: partial(_decode, msg_type, callback)
-                    for topic, (msg_type, callback) in self.handlers().items()}
-        handlers[CONTROLLER_STATE] = self.on_raw_controller_state
+        """Topic (relative name) -> callback of a serialized message, for every topic used.
+
+        Each is decoded as it comes, but controller_state, of which only the latest is kept.
+        """
+        decoded = {JOINT_STATES: self.on_state, TRUE_JOINT_STATES: self.on_true_state,
+                   REFERENCE: self.on_reference, VOLTAGE_COMMAND: self.on_command,
+                   ACTUATOR_OUTPUT: self.on_output}
+        handlers: Dict[str, Callable[[bytes], None]] = {
+            topic: partial(_decode, RUN_TOPIC_TYPES[topic], callback)
+            for topic, callback in decoded.items()}
+        handlers[CONTROLLER_STATE] = self.on_controller_state
         return handlers
 
     def on_state(self, msg: JointState) -> None:
@@ -131,10 +130,6 @@ class RunCollector:
         self.counts[ACTUATOR_OUTPUT] += 1
         self.samples.outputs.append(msg.data)
 
-    def on_controller_state(self, msg: Float64MultiArray) -> None:
-        self.counts[CONTROLLER_STATE] += 1
-        self.samples.controller_state = {d.label: v for d, v in zip(msg.layout.dim, msg.data)}
-
-    def on_raw_controller_state(self, data: bytes) -> None:
+    def on_controller_state(self, data: bytes) -> None:
         self.counts[CONTROLLER_STATE] += 1
         self.samples.controller_state = LabelledValues(data)

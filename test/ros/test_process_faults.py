@@ -101,7 +101,7 @@ def between(times, start, end=None):
 
 
 def missing_states(watcher, bag, plants):
-    """Stamps of states the watcher received that the bag lacks.
+    """States the watcher received that the bag lacks: each stamp, and how it lies to the bag's.
 
     ``plants`` gives each plant's run as (start, end) wall times (ns); in each, a state counts
     from the first of that plant the recorder got (its discovery of the plant) on.
@@ -111,9 +111,10 @@ def missing_states(watcher, bag, plants):
     for start, end in plants:
         mine = [s for s in kept if start < s < end]
         if mine:
-            first = min(mine)
-            missing += sorted(s for s in watcher.samples.states
-                              if first <= s < end and s not in kept)
+            first, last = min(mine), max(mine)
+            missing += [f'{s} ({(s - last) / 1e6:+.1f} ms from the last state of its plant in '
+                        f'the bag)' for s in sorted(watcher.samples.states)
+                        if first <= s < end and s not in kept]
         else:
             missing.append(f'none of the plant of ({start}, {end})')
     return missing
