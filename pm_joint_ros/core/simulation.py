@@ -122,16 +122,25 @@ def simulate(setup: PlantSetup, controller: Controller, reference: Reference,
                 clamped += 1
             state = advance(setup.plant, state, v, t, dt, setup.integration_step)
     trace = {key: values[:done] for key, values in trace.items()}
-    norms = controller.norms()
+    metrics = run_metrics(trace, controller.norms(), diverged_at, done, period, divergence_limit)
+    adaptive_state = {key: np.asarray(values, dtype=float) for key, values in adaptive.items()} \
+        if adaptive['norm_Va'] else {}
+    return SimulationResult(trace, metrics, adaptive_state, clamped)
+
+
+def run_metrics(trace: Dict[str, np.ndarray], norms: Dict[str, Optional[float]],
+                diverged_at: Optional[float], done: int, period: int,
+                divergence_limit: float) -> Dict[str, object]:
+    """The metrics of a run of ``done`` steps; a weight norm beyond the limit at its end diverged.
+
+    ``diverged_at``: the instant a sample left the limit, None if none did.
+    """
     if diverged_at is None and any(
             n is not None and not (math.isfinite(n) and n < divergence_limit)
             for n in norms.values()):
         diverged_at = control_instant(done, period)
-    metrics = compute_metrics(trace['t'], trace['e1'], trace['u'], trace['v'],
-                              norms if diverged_at is None else None, diverged_at)
-    adaptive_state = {key: np.asarray(values, dtype=float) for key, values in adaptive.items()} \
-        if adaptive['norm_Va'] else {}
-    return SimulationResult(trace, metrics, adaptive_state, clamped)
+    return compute_metrics(trace['t'], trace['e1'], trace['u'], trace['v'],
+                           norms if diverged_at is None else None, diverged_at)
 
 
 def _sample_norms(samples: Dict[str, list], t: float, norms: Dict[str, Optional[float]]) -> None:

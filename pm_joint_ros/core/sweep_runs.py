@@ -26,11 +26,11 @@ from __future__ import annotations
 import logging
 import math
 import os
-from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Hashable, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .batch import batch_compatible, simulate_batch
+from .batch import batch_key, simulate_batch
 from .parameters import build_plant, build_reference
 from .scenarios import Scenario
 from .simulation import SimulationResult
@@ -68,22 +68,31 @@ def _sweep_row(uset: UncertaintySet, run_id: int, scenario: Scenario,
 def run_chunk(uset: UncertaintySet, run_ids: Sequence[int], batched: bool = True) -> List[Row]:
     """The rows of some runs: a backend's task.
 
-    Runs the batched core can take (``batch.batch_compatible``: adaptive_inverse on the
-    normalized plant, exact sensor; one control rate) go through ``simulate_batch`` together,
-    bit-identical to their scalar runs; any other chunk runs one run after the other.
+    The runs of one batch key (``batch.batch_key``: control period, plant form, law, network
+    and observer sizes) go through ``simulate_batch`` together, bit-identical to their scalar
+    runs; a run alone in its key, or one the batched core cannot take, runs by itself.
     """
     if not batched or len(run_ids) < 2:
         return [run_one(uset, i)[0] for i in run_ids]
     drawn = [uset.scenario_of(i) for i in run_ids]
     setups = [build_plant(s.plant) for s, _ in drawn]
     controllers = [controller_for(s, uset.controller, o) for s, o in drawn]
-    rates = {s.control_rate for s, _ in drawn}
-    rate = drawn[0][0].control_rate
-    if len(rates) > 1 or not batch_compatible(setups, controllers, rate):
-        return [run_one(uset, i)[0] for i in run_ids]
-    references = [build_reference(s.controller) for s, _ in drawn]
-    results = simulate_batch(setups, controllers, references, rate, uset.duration)
-    return [_sweep_row(uset, i, s, result) for i, (s, _), result in zip(run_ids, drawn, results)]
+    groups: Dict[Hashable, List[int]] = {}
+    for j, ((scenario, _), setup, controller) in enumerate(zip(drawn, setups, controllers)):
+        key = batch_key(setup, controller, scenario.control_rate)
+        groups.setdefault(key if key is not None else ('alone', j), []).append(j)
+    rows: Dict[int, Row] = {}
+    for members in groups.values():
+        if len(members) < 2:
+            rows.update((run_ids[j], run_one(uset, run_ids[j])[0]) for j in members)
+            continue
+        results = simulate_batch([setups[j] for j in members],
+                                 [controllers[j] for j in members],
+                                 [build_reference(drawn[j][0].controller) for j in members],
+                                 drawn[members[0]][0].control_rate, uset.duration)
+        rows.update((run_ids[j], _sweep_row(uset, run_ids[j], drawn[j][0], result))
+                    for j, result in zip(members, results))
+    return [rows[i] for i in run_ids]
 
 
 def chunks(run_ids: Sequence[int], size: int = CHUNK) -> List[List[int]]:

@@ -1,0 +1,181 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The plant node's side of B closed loops: plants, actuators and sensors as arrays of B runs.
+
+Each class holds one value per run of its scalar class's fields and computes, per run, what the
+scalar method computes, operation for operation (``batch_ops`` for what numpy does otherwise).
+The plants' ``acceleration`` goes through the scalar RK4 integrator itself (``model.advance``),
+which is plain arithmetic on its arguments.
+"""
+from __future__ import annotations
+
+import math
+from operator import attrgetter
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .batch_ops import column, each, py_max, py_min
+from .deadzone import Actuator, DeadZone
+from .model import Disturbance, PhysicalPlant, Plant
+from .sensor import SensorModel
+
+
+def fields(items: Sequence, *names: str) -> List[np.ndarray]:
+    """Per name, the arrays of that attribute of every item (one value per run)."""
+    return [column(map(attrgetter(name), items)) for name in names]
+
+
+class BatchDeadZone:
+    """``DeadZone.output`` and ``.inverse`` per run."""
+
+    def __init__(self, zones: Sequence[DeadZone]) -> None:
+        self.lower, self.upper, self.slope_lower, self.slope_upper = fields(
+            zones, 'lower', 'upper', 'slope_lower', 'slope_upper')
+
+    def output(self, u: np.ndarray) -> np.ndarray:
+        return np.where(u <= self.lower, self.slope_lower * (u - self.lower),
+                        np.where(u >= self.upper, self.slope_upper * (u - self.upper), 0.0))
+
+    def inverse(self, v: np.ndarray) -> np.ndarray:
+        return np.where(v > 0.0, self.upper + v / self.slope_upper,
+                        np.where(v < 0.0, self.lower + v / self.slope_lower, 0.0))
+
+
+class BatchActuator:
+    """``Actuator.output`` per run: V = D(sat(u)), no limit as an infinite one."""
+
+    def __init__(self, actuators: Sequence[Actuator]) -> None:
+        self.deadzone = BatchDeadZone([a.deadzone for a in actuators])
+        self.limit = column(a.limit if a.has_limit else math.inf for a in actuators)
+        self.limited = any(a.has_limit for a in actuators)
+        self.low = -self.limit
+
+    def output(self, u: np.ndarray) -> np.ndarray:
+        if self.limited:
+            u = py_min(py_max(u, self.low), self.limit)
+        return self.deadzone.output(u)
+
+
+class BatchDisturbance:
+    """``Disturbance.__call__`` per run."""
+
+    def __init__(self, disturbances: Sequence[Disturbance]) -> None:
+        self.amplitude, self.frequency = fields(disturbances, 'amplitude', 'frequency')
+        self.off = self.amplitude == 0.0
+        self.none, self.some_off = bool(self.off.all()), bool(self.off.any())
+        self.one_frequency = bool((self.frequency == self.frequency[0]).all())
+
+    def __call__(self, y1: np.ndarray, y2: np.ndarray, t: float):
+        if self.none:
+            return 0.0
+        wave = math.cos(self.frequency[0] * t) if self.one_frequency \
+            else each(math.cos, self.frequency * t)
+        d = self.amplitude * each(math.sin, y1 + y2) * wave
+        return np.where(self.off, 0.0, d) if self.some_off else d
+
+
+class BatchPlant:
+    """B plants of one form: ``NormalizedPlant`` or ``PhysicalPlant`` (1)-(3), per run."""
+
+    def __init__(self, plants: Sequence[Plant]) -> None:
+        self.physical = isinstance(plants[0], PhysicalPlant)
+        if any(isinstance(p, PhysicalPlant) != self.physical for p in plants):
+            raise ValueError('a batch has plants of one form')
+        self.disturbance = BatchDisturbance([p.disturbance for p in plants])
+        if self.physical:
+            muscles = [p.muscles for p in plants]
+            (k0, u0, kv, self.kf1, self.kf2, self.kf3, self.kf4, self.eps0, self.l0,
+             self.radius, self.inertia, self.damping) = fields(
+                muscles, 'k0', 'u0', 'kv', 'kf1', 'kf2', 'kf3', 'kf4', 'eps0', 'l0', 'radius',
+                'inertia', 'damping')
+            self.base, self.gain = k0 * u0, k0 * kv         # PhysicalPlant.pressures
+        else:
+            self.b0, self.d1, self.d2 = fields(plants, 'b0', 'd1', 'd2')
+
+    def pressures(self, v: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        delta = self.gain * v
+        return self.base + delta, self.base - delta
+
+    def pressure_clamped(self, v: np.ndarray) -> Optional[np.ndarray]:
+        """Per run whether v asks for a negative pressure; None for the normalized form."""
+        if not self.physical:
+            return None
+        p1, p2 = self.pressures(v)
+        return (p1 < 0.0) | (p2 < 0.0)
+
+    def force_factor(self, eps: np.ndarray) -> np.ndarray:
+        return (self.kf1 * eps + self.kf2) * eps + self.kf3
+
+    def drive(self, y1: np.ndarray, v: np.ndarray) -> np.ndarray:
+        p1, p2 = self.pressures(v)
+        shift = self.radius * y1 / self.l0
+        f1 = py_max(p1, 0.0) * self.force_factor(self.eps0 + shift) + self.kf4    # (1), (2)
+        f2 = py_max(p2, 0.0) * self.force_factor(self.eps0 - shift) + self.kf4
+        return self.radius * (f1 - f2)                                             # (3)
+
+    def acceleration(self, y1: np.ndarray, y2: np.ndarray, v: np.ndarray, t: float):
+        if self.physical:
+            return (self.drive(y1, v) - self.damping * y2) / self.inertia \
+                + self.disturbance(y1, y2, t)
+        return self.d1 * y1 + self.d2 * y2 + self.b0 * v + self.disturbance(y1, y2, t)
+
+
+NOISE_BLOCK = 1024    # standard normals drawn at a time per noisy run
+
+
+class BatchSensor:
+    """``Sensor.measure`` per run: noise, quantization, delay; each run its own generator.
+
+    A run's noise comes from ``default_rng(sensor_seed)`` as in ``Sensor``, drawn NOISE_BLOCK at a
+    time: the same sequence as one draw per step. The delayed sample of instant k is that of
+    instant ``max(k - d, 0)``, as the scalar queue primed with d copies of the first gives.
+    """
+
+    def __init__(self, models: Sequence[SensorModel]) -> None:
+        self.exact = all(m.exact for m in models)
+        self.noise, self.resolution = fields(models, 'position_noise', 'position_resolution')
+        self.delay = np.array([m.measurement_delay for m in models])
+        self.size = int(self.delay.max()) + 1
+        self._rngs = [np.random.default_rng(m.seed) if m.position_noise > 0.0 else None
+                      for m in models]
+        self._normals = np.zeros((len(models), NOISE_BLOCK))
+        self._positions = np.zeros((self.size, len(models)))
+        self._velocities = np.zeros((self.size, len(models)))
+        self._runs = np.arange(len(models))
+
+    def measure(self, k: int, y1: np.ndarray, y2: np.ndarray
+                ) -> Tuple[np.ndarray, np.ndarray]:
+        """The angle and velocity published at instant k, from the true state now."""
+        if self.exact:
+            return y1, y2
+        position = y1
+        if self._rngs.count(None) < len(self._rngs):
+            if k % NOISE_BLOCK == 0:
+                for i, rng in enumerate(self._rngs):
+                    if rng is not None:
+                        self._normals[i] = rng.standard_normal(NOISE_BLOCK)
+            position = np.where(self.noise > 0.0,
+                                position + self.noise * self._normals[:, k % NOISE_BLOCK],
+                                position)
+        res = self.resolution
+        # round() gives an int: its zero has no sign, rint's has (+ 0.0 drops it)
+        position = np.where(res > 0.0, res * (np.rint(position / res) + 0.0), position)
+        if self.size == 1:
+            return position, y2
+        self._positions[k % self.size] = position
+        self._velocities[k % self.size] = y2
+        slot = np.maximum(k - self.delay, 0) % self.size
+        return self._positions[slot, self._runs], self._velocities[slot, self._runs]
