@@ -27,7 +27,9 @@ Sections:
 * ``offline``: simulated seconds per wall second of the offline simulation at 1 and 10 kHz.
 * ``sweep``: run-steps per second of today's scalar ``simulate()`` (a study run) and of a sweep
   of random dead-zones in this process, on one Dask worker and on a worker per core, with the
-  parallel speed-up of a pure-Python loop on the same workers beside it (the machine's ceiling).
+  parallel speed-up of a pure-Python loop on the same workers beside it (the machine's ceiling);
+  then scalar and batched runs side by side on one core for adaptive_inverse and adaptive_nn on
+  the normalized and the physical plant.
 * ``lockstep``: SIL real-time factor in simulated-time lockstep at 1 kHz, one process on a
   SingleThreadedExecutor, on the EventsExecutor, and two processes; the time of one control
   step split into controller, plant and the rest (executor, serialization, DDS).
@@ -251,14 +253,44 @@ def plant_advance_us(scenario: Scenario, steps: int) -> float:
 # sweep -------------------------------------------------------------------------------------
 SWEEP_CONTROLLER = 'adaptive_inverse:inverse'
 SPIN_ITERATIONS = 10_000_000    # about 0.4 s of a pure-Python loop per task
+# the batched core against scalar runs, per plant form and law
+BATCHED_CASES = (('case1_deadzone', 'adaptive_inverse:inverse'),
+                 ('case1_deadzone', 'adaptive_nn:default'),
+                 ('physical', 'adaptive_inverse:inverse_valve'),
+                 ('physical', 'adaptive_nn:default'))
 
 
-def bench_uncertainty_set(scenario: Scenario, runs: int, seconds: float) -> UncertaintySet:
+def bench_uncertainty_set(scenario: Scenario, runs: int, seconds: float,
+                          controller: str = SWEEP_CONTROLLER) -> UncertaintySet:
     """The study's random dead-zones on ``scenario``, ``runs`` of ``seconds``, as a sweep."""
     ranges = (('deadzone_lower', (-5.0, -1.0)), ('deadzone_upper', (1.0, 6.0)),
               ('slope_lower', (0.5, 1.5)), ('slope_upper', (0.5, 1.5)))
-    return UncertaintySet(Path('bench'), scenario, SWEEP_CONTROLLER, runs, 1, seconds, {},
+    return UncertaintySet(Path('bench'), scenario, controller, runs, 1, seconds, {},
                           tuple(Distribution(n, 'uniform', r) for n, r in ranges))
+
+
+def bench_batched(repeats: int, runs: int, seconds: float) -> List[Dict[str, object]]:
+    """Run-steps per second of a sweep's runs one at a time and as one batch, per case.
+
+    Per BATCHED_CASES: a chunk of one run (the scalar ``simulate`` and its row) and a chunk of
+    ``runs`` random dead-zones (``simulate_batch``, B = runs, and their rows), the two
+    alternating within each repeat.
+    """
+    report = []
+    for name, controller in BATCHED_CASES:
+        scenario = load_scenario(scenario_path(name))
+        uset = bench_uncertainty_set(scenario, runs, seconds, controller)
+        steps = int(round(seconds * scenario.control_rate))
+        scalar: List[float] = []
+        batched: List[float] = []
+        for _ in range(repeats):
+            scalar.append(steps / _timed(lambda: run_chunk(uset, [0])))
+            batched.append(runs * steps / _timed(lambda: run_chunk(uset, list(range(runs)))))
+        report.append({'scenario': name, 'controller': controller, 'runs': runs,
+                       'seconds_per_run': seconds, 'scalar': spread(scalar),
+                       'batched': spread(batched),
+                       'ratio': float(np.median(batched) / np.median(scalar))})
+    return report
 
 
 def _timed(work: Callable[[], object]) -> float:
@@ -311,6 +343,7 @@ def bench_sweep(scenario: Scenario, repeats: int, runs: int, seconds: float) -> 
     report['spin_speedup'] = spin_seconds[1]['median'] / spin_seconds[cores]['median']
     report['sweep_speedup'] = report[f'sweep_workers_{cores}']['median'] \
         / report['sweep_workers_1']['median']
+    report['batched'] = bench_batched(repeats, min(runs, 100), seconds)
     return report
 
 
@@ -849,7 +882,12 @@ def _sweep_lines(s: Dict[str, object]) -> List[str]:
     lines += ['', '| parallel speed-up, 1 -> %d workers | x |' % cores, '|---|---|',
               f"| the sweep | {s['sweep_speedup']:.2f} |",
               f"| a pure-Python loop (the ceiling) | {s['spin_speedup']:.2f} |", '']
-    return lines
+    lines += ['| one core, scalar and batched side by side | runs | run-steps per s, scalar | '
+              'batched | x |', '|---|---|---|---|---|']
+    lines += [f"| {b['scenario']}, {b['controller']} | {b['runs']} of {b['seconds_per_run']:g} s"
+              f" | {spread_text(b['scalar'])} | {spread_text(b['batched'])} | {b['ratio']:.2f} |"
+              for b in s['batched']]
+    return lines + ['']
 
 
 def run(sections: Sequence[str], quick: bool) -> Dict[str, object]:
