@@ -22,6 +22,11 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- the sweep's backend (requirements.txt pins dask and distributed); Debian's packages of
+       these names exist, the rosdep keys are taken to follow them (not checked against
+       rosdistro's python.yaml here) -->
+  <exec_depend>python3-dask</exec_depend>
+  <exec_depend>python3-distributed</exec_depend>
   <!-- rosbags (record, plot) and, for the tests, mcap and mcap-ros2-support have no rosdep
        key: they come from PyPI, pinned in requirements*.txt (README, "Building with colcon"). -->
 
