@@ -151,6 +151,7 @@ class BatchSensor:
         self.size = int(self.delay.max()) + 1
         self._rngs = [np.random.default_rng(m.seed) if m.position_noise > 0.0 else None
                       for m in models]
+        self.noisy = any(rng is not None for rng in self._rngs)
         self._normals = np.zeros((len(models), NOISE_BLOCK))
         self._positions = np.zeros((self.size, len(models)))
         self._velocities = np.zeros((self.size, len(models)))
@@ -162,7 +163,7 @@ class BatchSensor:
         if self.exact:
             return y1, y2
         position = y1
-        if self._rngs.count(None) < len(self._rngs):
+        if self.noisy:
             if k % NOISE_BLOCK == 0:
                 for i, rng in enumerate(self._rngs):
                     if rng is not None:
