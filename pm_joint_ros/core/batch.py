@@ -39,7 +39,7 @@ import numpy as np
 
 from .batch_law import BatchEstimating
 from .batch_ops import column
-from .batch_plant import BatchActuator, BatchPlant, BatchSensor
+from .batch_plant import BatchActuator, BatchSensor, batch_plant
 from .control_law import AdaptiveController, OracleInverse
 from .model import NormalizedPlant, PhysicalPlant, advance, substeps
 from .observer import StateEstimatingController
@@ -124,7 +124,7 @@ def simulate_batch(setups: Sequence[PlantSetup], controllers: Sequence,
     dt = period / 1e9
     steps = int(round(duration * 1e9 / period))
     batch = len(setups)
-    plant = BatchPlant([s.plant for s in setups])
+    plant = batch_plant([s.plant for s in setups])
     actuator = BatchActuator([s.actuator for s in setups])
     sensor = BatchSensor([s.sensor for s in setups])
     controller = BatchEstimating(controllers, dt)
@@ -157,9 +157,8 @@ def simulate_batch(setups: Sequence[PlantSetup], controllers: Sequence,
             trace['u'][k] = out.u
             trace['v'][k] = v
             trace['u_dl'][k] = out.u_dl
-            pressure_clamped = plant.pressure_clamped(v)
-            if pressure_clamped is not None:
-                clamped += pressure_clamped & alive
+            if plant.physical:
+                clamped += plant.pressure_clamped(v) & alive
             if alive.all():
                 y1, y2 = advance(plant, (y1, y2), v, t, dt, max_step)
             else:

@@ -16,20 +16,23 @@
 
 Each class holds one value per run of its scalar class's fields and computes, per run, what the
 scalar method computes, operation for operation (``batch_ops`` for what numpy does otherwise).
-The plants' ``acceleration`` goes through the scalar RK4 integrator itself (``model.advance``),
-which is plain arithmetic on its arguments.
+Where a scalar method is plain arithmetic on its fields it is the batch's method itself
+(``NormalizedPlant.acceleration``, ``PhysicalPlant.pressures`` and ``.acceleration``,
+``MusclePair.force_factor``), and the plants go through the scalar RK4 integrator itself
+(``model.advance``).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from operator import attrgetter
-from typing import List, Optional, Sequence, Tuple
+from typing import List, Sequence, Tuple, Union
 
 import numpy as np
 
 from .batch_ops import column, each, py_max, py_min
-from .deadzone import Actuator, DeadZone
-from .model import Disturbance, PhysicalPlant, Plant
+from .deadzone import Actuator
+from .model import Disturbance, MusclePair, NormalizedPlant, PhysicalPlant, Plant
 from .sensor import SensorModel
 
 
@@ -38,12 +41,17 @@ def fields(items: Sequence, *names: str) -> List[np.ndarray]:
     return [column(map(attrgetter(name), items)) for name in names]
 
 
-class BatchDeadZone:
-    """``DeadZone.output`` and ``.inverse`` per run."""
+class BatchFields:
+    """One array per run of each dataclass field of ``items`` (all of one class)."""
 
-    def __init__(self, zones: Sequence[DeadZone]) -> None:
-        self.lower, self.upper, self.slope_lower, self.slope_upper = fields(
-            zones, 'lower', 'upper', 'slope_lower', 'slope_upper')
+    def __init__(self, items: Sequence) -> None:
+        for f in dataclasses.fields(items[0]):
+            if f.type in ('float', float):
+                setattr(self, f.name, column(getattr(item, f.name) for item in items))
+
+
+class BatchDeadZone(BatchFields):
+    """B ``DeadZone``: ``output`` and ``inverse`` per run."""
 
     def output(self, u: np.ndarray) -> np.ndarray:
         return np.where(u <= self.lower, self.slope_lower * (u - self.lower),
@@ -69,11 +77,11 @@ class BatchActuator:
         return self.deadzone.output(u)
 
 
-class BatchDisturbance:
-    """``Disturbance.__call__`` per run."""
+class BatchDisturbance(BatchFields):
+    """B ``Disturbance``, called per run."""
 
     def __init__(self, disturbances: Sequence[Disturbance]) -> None:
-        self.amplitude, self.frequency = fields(disturbances, 'amplitude', 'frequency')
+        super().__init__(disturbances)
         self.off = self.amplitude == 0.0
         self.none, self.some_off = bool(self.off.all()), bool(self.off.any())
         self.one_frequency = bool((self.frequency == self.frequency[0]).all())
@@ -87,50 +95,55 @@ class BatchDisturbance:
         return np.where(self.off, 0.0, d) if self.some_off else d
 
 
-class BatchPlant:
-    """B plants of one form: ``NormalizedPlant`` or ``PhysicalPlant`` (1)-(3), per run."""
+class BatchMuscles(BatchFields):
+    """B ``MusclePair``: their constants as arrays; the force factor (1) is theirs."""
 
-    def __init__(self, plants: Sequence[Plant]) -> None:
-        self.physical = isinstance(plants[0], PhysicalPlant)
-        if any(isinstance(p, PhysicalPlant) != self.physical for p in plants):
-            raise ValueError('a batch has plants of one form')
+    force_factor = MusclePair.force_factor
+
+
+class BatchNormalizedPlant(BatchFields):
+    """B ``NormalizedPlant``: b0, d1, d2 as arrays; ``acceleration`` is theirs."""
+
+    physical = False
+    acceleration = NormalizedPlant.acceleration
+
+    def __init__(self, plants: Sequence[NormalizedPlant]) -> None:
+        super().__init__(plants)
         self.disturbance = BatchDisturbance([p.disturbance for p in plants])
-        if self.physical:
-            muscles = [p.muscles for p in plants]
-            (k0, u0, kv, self.kf1, self.kf2, self.kf3, self.kf4, self.eps0, self.l0,
-             self.radius, self.inertia, self.damping) = fields(
-                muscles, 'k0', 'u0', 'kv', 'kf1', 'kf2', 'kf3', 'kf4', 'eps0', 'l0', 'radius',
-                'inertia', 'damping')
-            self.base, self.gain = k0 * u0, k0 * kv         # PhysicalPlant.pressures
-        else:
-            self.b0, self.d1, self.d2 = fields(plants, 'b0', 'd1', 'd2')
 
-    def pressures(self, v: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-        delta = self.gain * v
-        return self.base + delta, self.base - delta
 
-    def pressure_clamped(self, v: np.ndarray) -> Optional[np.ndarray]:
-        """Per run whether v asks for a negative pressure; None for the normalized form."""
-        if not self.physical:
-            return None
+class BatchPhysicalPlant:
+    """B ``PhysicalPlant`` (1)-(3): ``pressures`` and ``acceleration`` are theirs."""
+
+    physical = True
+    pressures = PhysicalPlant.pressures
+    acceleration = PhysicalPlant.acceleration
+
+    def __init__(self, plants: Sequence[PhysicalPlant]) -> None:
+        self.muscles = BatchMuscles([p.muscles for p in plants])
+        self.disturbance = BatchDisturbance([p.disturbance for p in plants])
+
+    def pressure_clamped(self, v: np.ndarray) -> np.ndarray:
+        """Per run whether v asks for a negative pressure in either muscle."""
         p1, p2 = self.pressures(v)
         return (p1 < 0.0) | (p2 < 0.0)
 
-    def force_factor(self, eps: np.ndarray) -> np.ndarray:
-        return (self.kf1 * eps + self.kf2) * eps + self.kf3
-
     def drive(self, y1: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """``PhysicalPlant.drive`` per run: R (F1 - F2), the pressures clamped at 0."""
+        m = self.muscles
         p1, p2 = self.pressures(v)
-        shift = self.radius * y1 / self.l0
-        f1 = py_max(p1, 0.0) * self.force_factor(self.eps0 + shift) + self.kf4    # (1), (2)
-        f2 = py_max(p2, 0.0) * self.force_factor(self.eps0 - shift) + self.kf4
-        return self.radius * (f1 - f2)                                             # (3)
+        shift = m.radius * y1 / m.l0
+        f1 = py_max(p1, 0.0) * m.force_factor(m.eps0 + shift) + m.kf4      # (1), (2)
+        f2 = py_max(p2, 0.0) * m.force_factor(m.eps0 - shift) + m.kf4
+        return m.radius * (f1 - f2)                                      # (3), r1 = r2 = R
 
-    def acceleration(self, y1: np.ndarray, y2: np.ndarray, v: np.ndarray, t: float):
-        if self.physical:
-            return (self.drive(y1, v) - self.damping * y2) / self.inertia \
-                + self.disturbance(y1, y2, t)
-        return self.d1 * y1 + self.d2 * y2 + self.b0 * v + self.disturbance(y1, y2, t)
+
+def batch_plant(plants: Sequence[Plant]) -> Union[BatchNormalizedPlant, BatchPhysicalPlant]:
+    """The batch of B plants of one form."""
+    physical = isinstance(plants[0], PhysicalPlant)
+    if any(isinstance(p, PhysicalPlant) != physical for p in plants):
+        raise ValueError('a batch has plants of one form')
+    return BatchPhysicalPlant(plants) if physical else BatchNormalizedPlant(plants)
 
 
 NOISE_BLOCK = 1024    # standard normals drawn at a time per noisy run
