@@ -33,6 +33,9 @@ from collections import defaultdict
 import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
+from mcap.exceptions import EndOfFile
+from mcap.records import Channel, Message
+from mcap.stream_reader import StreamReader
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.serialization import deserialize_message
 from rclpy.time import Time
@@ -47,7 +50,7 @@ from scenario_runs import CONFIG
 
 SCENARIO = CONFIG / 'physical.yaml'
 RATE = 500.0        # Hz: control and state publish rate, a lighter load than 1 kHz on 2 cores
-DELIVERY = 1.0     # s between the watcher's last spin and the recorder's Ctrl-C
+DELIVERY = 30.0    # s: the longest the recorder is given to catch up with the watcher
 TRACKING = 0.01     # rad: RMS of e1 over 1 s that counts as tracking (offline at 500 Hz: 6.6e-4)
 
 
@@ -171,21 +174,46 @@ class Watcher(SilMonitor):
         return e1.size > len(recent) / 2 and rms < TRACKING
 
 
+def newest_state_flushed(bag):
+    """The stamp (ns) of the newest joint_states a running recorder has flushed to its bag.
+
+    Reads the MCAP file as far as it is written (the recorder flushes a whole chunk every 0.2 s);
+    None before the first.
+    """
+    channels, newest = {}, None
+    try:
+        with open(bag / 'bag.mcap', 'rb') as file:
+            for record in StreamReader(file).records:
+                if isinstance(record, Channel):
+                    channels[record.id] = record.topic
+                elif isinstance(record, Message) and \
+                        channels.get(record.channel_id) == '/joint_states':
+                    newest = record
+    except (OSError, EndOfFile):
+        pass            # not there yet, or the chunk being written
+    if newest is None:
+        return None
+    return Time.from_msg(deserialize_message(newest.data, JointState).header.stamp).nanoseconds
+
+
 @pytest.fixture
 def watched(domain_id, tmp_path):
     """The watcher, its executor, the children to kill at the end, and ``close_bag()``.
 
     ``close_bag()`` sends Ctrl-C to the recorder beside them, which must end cleanly, and returns
-    its bag's messages. It first gives DDS DELIVERY s to bring the recorder what it brought the
-    watcher (the two listeners are not served at the same instant): the watcher spins no more,
-    so what it received is fixed.
+    its bag's messages. The watcher spins no more by then, so what it received is fixed; first
+    the recorder is given up to DELIVERY s to have flushed the newest state the watcher got (the
+    two listeners are not served at the same instant, and a recorder starved of CPU lags).
     """
     bag = tmp_path / 'bag'
     recorder = start('record', domain_id, f'output:={bag}')
     children = [recorder]
 
     def close_bag():
-        time.sleep(DELIVERY)
+        newest = max(watcher.samples.states)
+        deadline = time.monotonic() + DELIVERY
+        while (newest_state_flushed(bag) or 0) < newest and time.monotonic() < deadline:
+            time.sleep(0.2)
         assert stop(recorder) == 0
         return recorded(bag)
     with ros_context(domain_id) as context:
