@@ -38,13 +38,13 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'plant = pm_joint_ros.ros.plant:main',
-            'controller = pm_joint_ros.ros.controller:main',
+            'plant = pm_joint_ros.plant:main',
+            'controller = pm_joint_ros.controller:main',
             'sil = pm_joint_ros.sil:main',
             'study = pm_joint_ros.study:main',
             'sweep = pm_joint_ros.sweep:main',
             'bench = pm_joint_ros.bench:main',
-            'record = pm_joint_ros.ros.recorder:main',
+            'record = pm_joint_ros.record:main',
             'plot = pm_joint_ros.plot:main',
         ],
     },

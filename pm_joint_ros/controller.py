@@ -12,14 +12,22 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""``python -m pm_joint_ros.controller``: the controller node (``pm_joint_ros.ros.controller``)."""
+"""The controller node as a command (``ros2 run pm_joint_ros controller``, ``python -m``).
+
+``main`` takes SIGINT and SIGTERM over before it imports the node (``pm_joint_ros.ros.controller``;
+rclpy and the node take about a second to import), so that a signal from the start is a stop.
+"""
 import sys
+from typing import List, Optional
 
 from .core.stop_request import stop_early
 
-if __name__ == '__main__':
-    stop_early()     # a signal during the imports below (a second) is a stop too
-from .ros.controller import main  # noqa: E402
+
+def main(args: Optional[List[str]] = None) -> int:
+    stop_early()
+    from .ros.controller import main as run    # after stop_early, on purpose
+    return run(args)
+
 
 if __name__ == '__main__':
     sys.exit(main())

@@ -28,6 +28,7 @@ import subprocess
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import pytest
 from rosbags.rosbag2 import Reader
@@ -140,3 +141,21 @@ def test_a_child_node_stopped_during_its_first_imports_ends_without_a_traceback(
     stop_children([child])
     assert child.returncode in (0, -signal.SIGTERM)     # stopped, not killed after 10 s
     assert 'Traceback' not in capfd.readouterr().err
+
+
+CONSOLE_STOPS = [0.1, 0.2, 0.4, 0.7, 1.0]     # s after the start: its imports, then its spin
+
+
+@pytest.mark.parametrize('delay', CONSOLE_STOPS)
+def test_the_console_script_of_a_node_ros2_runs_ends_cleanly_on_an_early_sigint(
+        delay, domain_id, tmp_path):
+    """``ros2 run pm_joint_ros plant`` runs this script: a Ctrl-C in its first second is a stop."""
+    script = Path(sys.executable).parent / 'plant'
+    child = subprocess.Popen([str(script), '--ros-args', '--params-file', str(SCENARIO)],
+                             start_new_session=True,
+                             env={**os.environ, 'ROS_DOMAIN_ID': str(domain_id)},
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    time.sleep(delay)
+    child.send_signal(signal.SIGINT)
+    _, stderr = child.communicate(timeout=60)
+    assert child.returncode == 0 and 'Traceback' not in stderr, stderr
