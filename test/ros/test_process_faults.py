@@ -216,17 +216,22 @@ def watched(domain_id, tmp_path):
             time.sleep(0.2)
         assert stop(recorder) == 0
         return recorded(bag)
-    with ros_context(domain_id) as context:
-        watcher = Watcher(context=context)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(watcher)
-        try:
-            yield watcher, executor, children, close_bag
-        finally:
-            for child in children:
-                kill(child)
-            executor.shutdown()
-            watcher.destroy_node()
+    try:
+        with ros_context(domain_id) as context:
+            watcher = Watcher(context=context)
+            executor = SingleThreadedExecutor(context=context)
+            executor.add_node(watcher)
+            try:
+                yield watcher, executor, children, close_bag
+            finally:
+                executor.shutdown()
+                watcher.destroy_node()
+    finally:
+        # only once this process's participant is gone: destroying it right after the peers'
+        # SIGKILL crashed pytest twice in about 20 runs (a segfault in destroy_node; the race
+        # with DDS reporting the dead peers is the likely cause, not a proven one)
+        for child in children:
+            kill(child)
 
 
 def kill_and_see_it_timed_out(watcher, executor, child, node, counter):
