@@ -36,10 +36,11 @@ class SilMonitor(Node):
                          parameter_overrides=UNSERVED_OVERRIDES, **kwargs)
         self.collector = RunCollector(lockstep)
         self.samples = self.collector.samples
+        handlers = self.collector.raw_handlers()
         self.raw_handlers = {self.resolve_topic_name(topic): handler
-                             for topic, handler in self.collector.raw_handlers().items()}
+                             for topic, handler in handlers.items()}
         # raw, as the recorder's: each message is decoded by the collector, and only if used
-        for topic, handler in self.collector.raw_handlers().items() if subscribe else ():
+        for topic, handler in handlers.items() if subscribe else ():
             self.create_subscription(RUN_TOPIC_TYPES[topic], topic, handler, STREAM_QOS, raw=True,
                                      event_callbacks=QUIET_SUBSCRIPTION)
         quiet_node_internals(self)
