@@ -113,11 +113,13 @@ class BatchNormalizedPlant(BatchFields):
 
 
 class BatchPhysicalPlant:
-    """B ``PhysicalPlant`` (1)-(3): ``pressures`` and ``acceleration`` are theirs."""
+    """B ``PhysicalPlant`` (1)-(3): ``pressures``, ``drive``, ``acceleration`` are theirs."""
 
     physical = True
     pressures = PhysicalPlant.pressures
     acceleration = PhysicalPlant.acceleration
+    drive = PhysicalPlant.drive
+    maximum = staticmethod(py_max)
 
     def __init__(self, plants: Sequence[PhysicalPlant]) -> None:
         self.muscles = BatchMuscles([p.muscles for p in plants])
@@ -127,15 +129,6 @@ class BatchPhysicalPlant:
         """Per run whether v asks for a negative pressure in either muscle."""
         p1, p2 = self.pressures(v)
         return (p1 < 0.0) | (p2 < 0.0)
-
-    def drive(self, y1: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """``PhysicalPlant.drive`` per run: R (F1 - F2), the pressures clamped at 0."""
-        m = self.muscles
-        p1, p2 = self.pressures(v)
-        shift = m.radius * y1 / m.l0
-        f1 = py_max(p1, 0.0) * m.force_factor(m.eps0 + shift) + m.kf4      # (1), (2)
-        f2 = py_max(p2, 0.0) * m.force_factor(m.eps0 - shift) + m.kf4
-        return m.radius * (f1 - f2)                                      # (3), r1 = r2 = R
 
 
 def batch_plant(plants: Sequence[Plant]) -> Union[BatchNormalizedPlant, BatchPhysicalPlant]:

@@ -136,6 +136,7 @@ class PhysicalPlant:
 
     muscles: MusclePair
     disturbance: Disturbance = Disturbance()
+    maximum = staticmethod(max)     # the pressure clamp's max (per run in a batch: batch_plant)
 
     def pressures(self, v: float) -> Tuple[float, float]:
         """(P_b1, P_b2) before clamping: k0 u0 +- k0 kv V."""
@@ -153,8 +154,8 @@ class PhysicalPlant:
         m = self.muscles
         p1, p2 = self.pressures(v)
         shift = m.radius * y1 / m.l0
-        f1 = max(p1, 0.0) * m.force_factor(m.eps0 + shift) + m.kf4      # (1), (2)
-        f2 = max(p2, 0.0) * m.force_factor(m.eps0 - shift) + m.kf4
+        f1 = self.maximum(p1, 0.0) * m.force_factor(m.eps0 + shift) + m.kf4      # (1), (2)
+        f2 = self.maximum(p2, 0.0) * m.force_factor(m.eps0 - shift) + m.kf4
         return m.radius * (f1 - f2)                                      # (3), r1 = r2 = R
 
     def acceleration(self, y1: float, y2: float, v: float, t: float) -> float:
