@@ -106,8 +106,8 @@ PLANT_CLASSES = (PlantOptions, NormalizedPlant, MusclePair, DeadZone, Actuator, 
                  SensorModel)
 CONTROLLER_PARAMETERS: Tuple[ParameterSpec, ...] = specs_of(*CONTROLLER_CLASSES)
 PLANT_PARAMETERS: Tuple[ParameterSpec, ...] = specs_of(*PLANT_CLASSES)
-SPECS: Dict[str, Tuple[ParameterSpec, ...]] = {'plant': PLANT_PARAMETERS,
-                                               'controller': CONTROLLER_PARAMETERS}
+NODE_PARAMETERS: Dict[str, Tuple[ParameterSpec, ...]] = {'plant': PLANT_PARAMETERS,
+                                                         'controller': CONTROLLER_PARAMETERS}
 
 
 def defaults(specs: Sequence[ParameterSpec], preset: str = 'default') -> Dict[str, Value]:

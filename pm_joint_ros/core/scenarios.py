@@ -27,7 +27,8 @@ from typing import Any, Dict, Union
 
 import yaml
 
-from .parameters import SPECS, ParameterError, Value, build_controller, build_plant, resolve
+from .parameters import (NODE_PARAMETERS, ParameterError, Value, build_controller, build_plant,
+                         resolve)
 
 
 @dataclass(frozen=True)
@@ -70,13 +71,13 @@ def read_parameter_file(path: Union[str, Path]) -> Dict[str, Dict[str, Any]]:
             raise ParameterError(f"{path}: section '{node}' has no 'ros__parameters' mapping")
         sections[str(node).strip('/')] = body['ros__parameters']
     shared = sections.pop('**', {})
-    everyone = {s.name for specs in SPECS.values() for s in specs}
+    everyone = {s.name for specs in NODE_PARAMETERS.values() for s in specs}
     unknown = sorted(set(shared) - everyone)
     if unknown:
         raise ParameterError(f"{path}: '/**': unknown parameter '{unknown[0]}'")
     result = {}
-    for node in set(sections) | set(SPECS):
-        own = {s.name for s in SPECS.get(node, ())}
+    for node in set(sections) | set(NODE_PARAMETERS):
+        own = {s.name for s in NODE_PARAMETERS.get(node, ())}
         result[node] = {**{k: v for k, v in shared.items() if k in own}, **sections.get(node, {})}
     return result
 
@@ -86,7 +87,7 @@ def load_scenario(path: Union[str, Path]) -> Scenario:
     path = Path(path)
     sections = read_parameter_file(path)
     checked = {}
-    for node, specs in SPECS.items():
+    for node, specs in NODE_PARAMETERS.items():
         try:
             checked[node] = resolve(specs, sections[node])
             (build_plant if node == 'plant' else build_controller)(checked[node])

@@ -46,7 +46,7 @@ import numpy as np
 
 from .metrics import COMPENSATION_KEYS, METRIC_KEYS
 from .parameter_fields import ParameterError, ParameterSpec, Value
-from .parameters import SPECS, build_controller, build_plant
+from .parameters import NODE_PARAMETERS, build_controller, build_plant
 from .scenarios import Scenario, load_scenario, read_yaml, scenario_path
 from .study_runs import CONTROLLERS
 
@@ -128,8 +128,8 @@ class UncertaintySet:
         The overrides are the sampled controller values, which go over a preset's gains too.
         """
         sampled = self.values(run)
-        plant_names = {s.name for s in SPECS['plant']}
-        controller_names = {s.name for s in SPECS['controller']}
+        plant_names = {s.name for s in NODE_PARAMETERS['plant']}
+        controller_names = {s.name for s in NODE_PARAMETERS['controller']}
         overrides = {k: v for k, v in sampled.items() if k in controller_names}
         scenario = dataclasses.replace(
             self.scenario, name=f'{self.scenario.name}_run{run}',
@@ -159,7 +159,7 @@ def _describe(values: Mapping[str, Value]) -> str:
 
 
 def _spec(name: str) -> Optional[ParameterSpec]:
-    for specs in SPECS.values():
+    for specs in NODE_PARAMETERS.values():
         for spec in specs:
             if spec.name == name:
                 return spec
@@ -179,7 +179,7 @@ def _number(value: Any) -> bool:
 def _distribution(name: str, given: Any, scenario: Scenario) -> Distribution:
     spec = _spec(name)
     if spec is None:
-        known = sorted({s.name for specs in SPECS.values() for s in specs})
+        known = sorted({s.name for specs in NODE_PARAMETERS.values() for s in specs})
         raise ParameterError(f"unknown parameter '{name}': expected one of {', '.join(known)}")
     if not (isinstance(given, dict) and len(given) == 1 and next(iter(given)) in KINDS):
         raise ParameterError(f"'{name}' = {given!r}: expected one mapping "
