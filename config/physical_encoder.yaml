@@ -2,7 +2,9 @@
 # paper's dead-zone) read by a 16-bit encoder (2 pi / 65536 rad per count), published one control
 # period late, and no velocity sensor. The controller estimates the velocity with the
 # extended-state observer (velocity_source: observer), predicting over the known delay, with a
-# dead-zone of half a count on the innovation (docs/actuator_sensor.md).
+# dead-zone of half a count on the innovation (docs/actuator_sensor.md). With the observer the
+# robust term's loop gain must stay below the observer's bandwidth, so this file lowers it (alpha
+# 2.5 instead of 0.12, zeta_max 0.7) and lets NN1 learn faster instead (docs/actuator_sensor.md §8).
 /**:
   ros__parameters:
     control_rate: 1000.0
@@ -40,11 +42,18 @@ controller:
   ros__parameters:
     law: adaptive_inverse
     preset: inverse_observer    # the inverse preset with leak_zeta 0.01, branch_filter 0.2 s
+    # over the preset, chosen by a random search (docs/actuator_sensor.md §8):
+    alpha: 2.5                  # robust gain zeta p^2 / alpha about 20x below the preset's
+    rate_va: 300.0              # NN1 learns the joint's dynamics instead
+    leak_va: 0.001
+    feedback_gain: 40.0         # K_r
+    k: 16.0
+    branch_filter: 0.1          # s
     command_limit: 12.0         # V: the valve's range (input_limit), known to the controller
     inverse_update_margin: 0.02 # adaptive_inverse: learn only where the branch is clear
-    zeta_max: 2.2               # prior bound of zeta: T b0 m q (K_r + zeta p^2 / alpha) < 2
+    zeta_max: 0.7               # prior bound of zeta
     velocity_source: observer
-    observer_bandwidth: 40.0    # rad/s
+    observer_bandwidth: 55.0    # rad/s
     observer_input_gain: 1.0    # rad/s^2/V: nominal b_n, at or below the loop's b0 m q
     observer_deadband: 4.79e-05 # rad: half a count
     observer_delay: 1           # the known measurement delay, control periods

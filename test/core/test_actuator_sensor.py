@@ -123,6 +123,5 @@ def test_the_realistic_joint_tracks_within_1e_3_rad_within_the_valve(runs):
     assert metrics['max_u'] <= 12.0 and metrics['rms_e1_ss'] <= 1e-3
 
 
-@pytest.mark.xfail(strict=True, reason='not reached: measured 94.5 V/s (docs/actuator_sensor.md)')
 def test_the_realistic_joint_varies_its_command_by_at_most_20_V_per_s(runs):
     assert runs('physical_encoder', study.FILE).metrics['tv_u_ss'] <= 20.0

@@ -58,6 +58,18 @@ def test_on_the_encoder_200_s_stay_stable_and_smooth(long_runs, name):
     assert rms_between(result.trace, 100.0, LONG) <= 2 * rms_between(result.trace, 5.0, 100.0)
 
 
+def test_the_realistic_joint_stays_stable_within_1e_3_rad_over_200_s(long_runs):
+    result = long_runs('physical_encoder', study.FILE)
+    assert not result.metrics['diverged'] and max(abs(result.trace['u'])) <= 12.0
+    assert rms_between(result.trace, 100.0, LONG) <= 1e-3
+
+
+@pytest.mark.xfail(strict=True, reason='not reached: the loop keeps adapting, 2.6e-4 rad at '
+                   '34 V/s in 100-200 s (docs/actuator_sensor.md §8)')
+def test_the_realistic_joint_stays_within_20_V_per_s_over_100_to_200_s(long_runs):
+    assert tv_between(long_runs('physical_encoder', study.FILE).trace, 100.0, LONG) <= 20.0
+
+
 def test_20_random_physical_joints_behind_the_valve_all_smooth_18_within_2e_4_rad():
     rows = [study.row(s, 'adaptive_inverse:inverse_valve', s.control_rate, 20.0,
                       study.run(s, 'adaptive_inverse:inverse_valve', 20.0))
