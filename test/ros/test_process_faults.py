@@ -28,11 +28,12 @@ import subprocess
 import sys
 import itertools
 import time
+import warnings
 from collections import defaultdict
 
 import numpy as np
 import pytest
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from mcap.exceptions import EndOfFile
 from mcap.records import Channel, Message
 from mcap.stream_reader import StreamReader
@@ -42,6 +43,7 @@ from rclpy.time import Time
 from rosbags.rosbag2 import Reader
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
 
 from pm_joint_ros.ros.monitor import SilMonitor
 
@@ -107,19 +109,29 @@ def missing_states(watcher, bag, plants):
     """States the watcher received that the bag lacks: each stamp, and how it lies to the bag's.
 
     ``plants`` gives each plant's run as (start, end) wall times (ns); in each, a state counts
-    from the first of that plant the recorder got (its discovery of the plant) on.
+    from the first of that plant the recorder got (its discovery of the plant) on. A run with an
+    end is a plant SIGKILLed then: its newest state the watcher got is not counted when it is the
+    only one missing. The kill can fall inside that publish, and DDS sends a sample to each reader
+    in turn, so one reader can have it and the other never (2 of 130 runs of bare rclpy readers:
+    docs/benchmarks.md, "A message in flight when its writer is SIGKILLed").
     """
     kept = set(stamps(bag['/joint_states']).tolist())
     missing = []
     for start, end in plants:
         mine = [s for s in kept if start < s < end]
-        if mine:
-            first, last = min(mine), max(mine)
-            missing += [f'{s} ({(s - last) / 1e6:+.1f} ms from the last state of its plant in '
-                        f'the bag)' for s in sorted(watcher.samples.states)
-                        if first <= s < end and s not in kept]
-        else:
+        if not mine:
             missing.append(f'none of the plant of ({start}, {end})')
+            continue
+        first, last = min(mine), max(mine)
+        got = [s for s in sorted(watcher.samples.states) if first <= s < end]
+        lacking = [s for s in got if s not in kept]
+        if end < np.inf and lacking == got[-1:]:
+            warnings.warn(f"the killed plant's last state {lacking[0]} is not in the bag "
+                          f'(+{(lacking[0] - last) / 1e6:.1f} ms): in flight at the kill, not '
+                          'counted')
+            lacking = []
+        missing += [f'{s} ({(s - last) / 1e6:+.1f} ms from the last state of its plant in the '
+                    'bag)' for s in lacking]
     return missing
 
 
@@ -130,15 +142,19 @@ def kill(child):
 
 
 class Watcher(SilMonitor):
-    """The run monitor, plus the latest diagnostics of each node."""
+    """The run monitor, plus the latest diagnostics of each node and the controller's reset."""
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.counters = {}
+        self.levels = {}        # node -> level of its latest diagnostics
         self.create_subscription(DiagnosticArray, 'diagnostics', self.on_diagnostics, 100)
+        self.reset_client = self.create_client(Trigger, 'controller/reset')
 
     def on_diagnostics(self, msg):
-        self.counters[msg.status[0].name.split(': ')[-1]] = counters_of(msg)
+        node = msg.status[0].name.split(': ')[-1]
+        self.counters[node] = counters_of(msg)
+        self.levels[node] = msg.status[0].level
 
     def counter(self, node, key):
         return self.counters.get(node, {}).get(key, 0)
@@ -169,13 +185,14 @@ class Watcher(SilMonitor):
         e1 = np.array([self.samples.states[stamp][0] - theta_d for stamp, theta_d in recent
                        if stamp in self.samples.states])
         rms = float(np.sqrt(np.mean(e1 ** 2))) if e1.size else np.nan
-        self.judged = (f'RMS e1 {rms:.3g} rad over {e1.size} of {len(recent)} instants; '
-                       f'counters {self.counters}')
+        self.judged = (f'RMS e1 {rms:.3g} rad over {e1.size} of {len(recent)} instants, the '
+                       f'newest {(time.time_ns() - newest) / 1e9:.1f} s old; counters '
+                       f'{self.counters}')
         return e1.size > len(recent) / 2 and rms < TRACKING
 
 
-def newest_state_flushed(bag):
-    """The stamp (ns) of the newest joint_states a running recorder has flushed to its bag.
+def newest_flushed(bag, topic):
+    """The newest ``topic`` message (serialized) a running recorder has flushed to its bag.
 
     Reads the MCAP file as far as it is written (the recorder flushes a whole chunk every 0.2 s);
     None before the first.
@@ -186,14 +203,30 @@ def newest_state_flushed(bag):
             for record in StreamReader(file).records:
                 if isinstance(record, Channel):
                     channels[record.id] = record.topic
-                elif isinstance(record, Message) and \
-                        channels.get(record.channel_id) == '/joint_states':
-                    newest = record
+                elif isinstance(record, Message) and channels.get(record.channel_id) == topic:
+                    newest = record.data
     except (OSError, EndOfFile):
         pass            # not there yet, or the chunk being written
-    if newest is None:
-        return None
-    return Time.from_msg(deserialize_message(newest.data, JointState).header.stamp).nanoseconds
+    return newest
+
+
+def flushed(bag, topic):
+    """A condition for spin_until: the recorder flushed a ``topic`` message (read every 0.2 s)."""
+    due = [0.0]
+
+    def condition():
+        if time.monotonic() < due[0]:
+            return False
+        due[0] = time.monotonic() + 0.2
+        return newest_flushed(bag, topic) is not None
+    return condition
+
+
+def newest_state_flushed(bag):
+    """The stamp (ns) of the newest joint_states flushed to the bag; None before the first."""
+    data = newest_flushed(bag, '/joint_states')
+    return None if data is None else \
+        Time.from_msg(deserialize_message(data, JointState).header.stamp).nanoseconds
 
 
 @pytest.fixture
@@ -285,18 +318,39 @@ def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(watche
     assert last_counters(bag['/diagnostics'], 'plant')['command_timeouts'] >= timeouts + 1
 
 
-def test_killed_plant_stops_the_controller_and_a_new_plant_tracks(watched, domain_id):
+def reset_controller(watcher, executor):
+    """Call the controller's ~/reset, as a user does once the plant is a new one."""
+    assert watcher.reset_client.wait_for_service(timeout_sec=30)
+    future = watcher.reset_client.call_async(Trigger.Request())
+    assert spin_until(executor, future.done)
+    assert future.result().success
+
+
+def test_killed_plant_stops_the_controller_and_after_a_reset_a_new_plant_tracks(
+        watched, domain_id, tmp_path):
     watcher, executor, children, close_bag = watched
     plant = start('plant', domain_id)
     controller = start('controller', domain_id, 'state_timeout:=0.3')
     children += [plant, controller]
     assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
+    # the one 0 V command comes after the kill: the watcher and the recorder must hear commands
+    assert spin_until(executor, lambda: watcher.samples.commands)
+    assert spin_until(executor, flushed(tmp_path / 'bag', '/voltage_command'))
     timeouts, killed = kill_and_see_it_timed_out(watcher, executor, plant, 'controller',
                                                  'state_timeouts')
     assert spin_until(executor, lambda: watcher.samples.commands[-1] == 0.0)
     assert controller.poll() is None
     restarted = time.time_ns()
+    watcher.levels.pop('plant', None)
     children.append(start('plant', domain_id))
+    # The new plant hears the running controller only once DDS has matched its subscription to
+    # that publisher: 7-12 s in some runs beside two busy processes, while the controller got
+    # the new states at once and adapted on a joint held at 0 V (docs/design.md §8). So: wait
+    # until the plant reports commands, then set the adapted state back, as after any change of
+    # plant.
+    assert spin_until(executor, lambda: watcher.levels.get('plant') == DiagnosticStatus.OK,
+                      timeout=60)
+    reset_controller(watcher, executor)
     judge_the_restarted_run(watcher, executor)
     bag = close_bag()
     assert between(stamps(bag['/joint_states']), 0, killed) > 100
