@@ -125,7 +125,7 @@ def missing_states(watcher, bag, plants):
         first, last = min(mine), max(mine)
         got = [s for s in sorted(watcher.samples.states) if first <= s < end]
         lacking = [s for s in got if s not in kept]
-        if end < np.inf and lacking == got[-1:]:
+        if end < np.inf and lacking and lacking == got[-1:]:
             warnings.warn(f"the killed plant's last state {lacking[0]} is not in the bag "
                           f'(+{(lacking[0] - last) / 1e6:.1f} ms): in flight at the kill, not '
                           'counted')
