@@ -293,7 +293,19 @@ def judge_the_restarted_run(watcher, executor):
     assert spin_until(executor, lambda: len(watcher.samples.commands) > more)
 
 
-def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(watched, domain_id):
+def hears_both(executor, watcher, bag):
+    """Wait until the watcher has commands and the recorder has states and commands flushed.
+
+    What the bag is checked for after a kill needs both listeners matched to both nodes before
+    it: under load one DDS endpoint pair was seen matched seconds after the others.
+    """
+    assert spin_until(executor, lambda: watcher.samples.commands)
+    for topic in ('/joint_states', '/voltage_command'):
+        assert spin_until(executor, flushed(bag, topic)), f'the recorder has no {topic}'
+
+
+def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(
+        watched, domain_id, tmp_path):
     watcher, executor, children, close_bag = watched
     controller = start('controller', domain_id)        # first: no command timeout at start
     children.append(controller)
@@ -301,6 +313,7 @@ def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(watche
     plant = start('plant', domain_id, 'command_timeout:=0.3')
     children.append(plant)
     assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
+    hears_both(executor, watcher, tmp_path / 'bag')
     timeouts, killed = kill_and_see_it_timed_out(watcher, executor, controller, 'plant',
                                                  'command_timeouts')
     assert spin_until(executor, lambda: watcher.states_after(killed, 101))   # the plant goes on
@@ -333,9 +346,7 @@ def test_killed_plant_stops_the_controller_and_after_a_reset_a_new_plant_tracks(
     controller = start('controller', domain_id, 'state_timeout:=0.3')
     children += [plant, controller]
     assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
-    # the one 0 V command comes after the kill: the watcher and the recorder must hear commands
-    assert spin_until(executor, lambda: watcher.samples.commands)
-    assert spin_until(executor, flushed(tmp_path / 'bag', '/voltage_command'))
+    hears_both(executor, watcher, tmp_path / 'bag')        # the one 0 V command comes after
     timeouts, killed = kill_and_see_it_timed_out(watcher, executor, plant, 'controller',
                                                  'state_timeouts')
     assert spin_until(executor, lambda: watcher.samples.commands[-1] == 0.0)
