@@ -172,9 +172,9 @@ class Watcher(SilMonitor):
         """Whether the RMS of e1 over the last ``last`` s of control instants is under TRACKING.
 
         Instants whose state this (busy) listener missed are left out; most must be there.
-        Only the newest references are looked at, so that this check, made after every
-        callback, stays cheap however long the run. What was judged is kept in ``self.judged``
-        for the failure message.
+        Only the newest references are looked at, so that the check costs the same however long
+        the run (it is asked through ``throttled``). What was judged is kept in
+        ``self.judged`` for the failure message.
         """
         refs = self.samples.references[-int(2 * last * RATE):]
         if len(refs) < 10 or (refs[-1][0] - refs[0][0]) / 1e9 < last:
@@ -210,16 +210,25 @@ def newest_flushed(bag, topic):
     return newest
 
 
-def flushed(bag, topic):
-    """A condition for spin_until: the recorder flushed a ``topic`` message (read every 0.2 s)."""
+def throttled(check, period=0.1):
+    """``check`` as a condition for spin_until, run at most every ``period`` s.
+
+    spin_until asks after every callback, thousands of times a second; a check that costs
+    more than a callback (the tracking judgement, reading the bag) would starve the watcher.
+    """
     due = [0.0]
 
     def condition():
         if time.monotonic() < due[0]:
             return False
-        due[0] = time.monotonic() + 0.2
-        return newest_flushed(bag, topic) is not None
+        due[0] = time.monotonic() + period
+        return check()
     return condition
+
+
+def flushed(bag, topic):
+    """A condition for spin_until: the recorder has flushed a ``topic`` message."""
+    return throttled(lambda: newest_flushed(bag, topic) is not None, 0.2)
 
 
 def newest_state_flushed(bag):
@@ -288,7 +297,7 @@ def judge_the_restarted_run(watcher, executor):
     assert spin_until(executor, lambda: len(watcher.samples.commands) > commands + 100)
     for kept in (watcher.samples.references, watcher.samples.commands, watcher.samples.outputs):
         kept.clear()
-    assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
+    assert spin_until(executor, throttled(watcher.tracking), timeout=120), watcher.judged
     more = len(watcher.samples.commands) + 1000
     assert spin_until(executor, lambda: len(watcher.samples.commands) > more)
 
@@ -312,7 +321,7 @@ def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(
     assert spin_until(executor, lambda: 'controller' in watcher.counters)
     plant = start('plant', domain_id, 'command_timeout:=0.3')
     children.append(plant)
-    assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
+    assert spin_until(executor, throttled(watcher.tracking), timeout=120), watcher.judged
     hears_both(executor, watcher, tmp_path / 'bag')
     timeouts, killed = kill_and_see_it_timed_out(watcher, executor, controller, 'plant',
                                                  'command_timeouts')
@@ -345,7 +354,7 @@ def test_killed_plant_stops_the_controller_and_after_a_reset_a_new_plant_tracks(
     plant = start('plant', domain_id)
     controller = start('controller', domain_id, 'state_timeout:=0.3')
     children += [plant, controller]
-    assert spin_until(executor, watcher.tracking, timeout=120), watcher.judged
+    assert spin_until(executor, throttled(watcher.tracking), timeout=120), watcher.judged
     hears_both(executor, watcher, tmp_path / 'bag')        # the one 0 V command comes after
     timeouts, killed = kill_and_see_it_timed_out(watcher, executor, plant, 'controller',
                                                  'state_timeouts')
