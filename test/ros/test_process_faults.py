@@ -240,12 +240,17 @@ def newest_state_flushed(bag):
 
 @pytest.fixture
 def watched(domain_id, tmp_path):
-    """The watcher, its executor, the children to kill at the end, and ``close_bag()``.
+    """The watcher, its executor, the children to kill, ``close_bag()`` and ``hears_both()``.
 
     ``close_bag()`` sends Ctrl-C to the recorder beside them, which must end cleanly, and returns
     its bag's messages. The watcher spins no more by then, so what it received is fixed; first
     the recorder is given up to DELIVERY s to have flushed the newest state the watcher got (the
     two listeners are not served at the same instant, and a recorder starved of CPU lags).
+
+    ``hears_both()`` waits until the watcher has commands and the recorder has states and
+    commands flushed: what the bag is checked for after a kill needs both listeners matched to
+    both nodes before it, and under load one DDS endpoint pair was seen matched seconds after
+    the others.
     """
     bag = tmp_path / 'bag'
     recorder = start('record', domain_id, f'output:={bag}')
@@ -258,13 +263,18 @@ def watched(domain_id, tmp_path):
             time.sleep(0.2)
         assert stop(recorder) == 0
         return recorded(bag)
+
+    def hears_both():
+        assert spin_until(executor, lambda: watcher.samples.commands)
+        for topic in ('/joint_states', '/voltage_command'):
+            assert spin_until(executor, flushed(bag, topic)), f'the recorder has no {topic}'
     try:
         with ros_context(domain_id) as context:
             watcher = Watcher(context=context)
             executor = SingleThreadedExecutor(context=context)
             executor.add_node(watcher)
             try:
-                yield watcher, executor, children, close_bag
+                yield watcher, executor, children, close_bag, hears_both
             finally:
                 executor.shutdown()
                 watcher.destroy_node()
@@ -302,27 +312,15 @@ def judge_the_restarted_run(watcher, executor):
     assert spin_until(executor, lambda: len(watcher.samples.commands) > more)
 
 
-def hears_both(executor, watcher, bag):
-    """Wait until the watcher has commands and the recorder has states and commands flushed.
-
-    What the bag is checked for after a kill needs both listeners matched to both nodes before
-    it: under load one DDS endpoint pair was seen matched seconds after the others.
-    """
-    assert spin_until(executor, lambda: watcher.samples.commands)
-    for topic in ('/joint_states', '/voltage_command'):
-        assert spin_until(executor, flushed(bag, topic)), f'the recorder has no {topic}'
-
-
-def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(
-        watched, domain_id, tmp_path):
-    watcher, executor, children, close_bag = watched
+def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(watched, domain_id):
+    watcher, executor, children, close_bag, hears_both = watched
     controller = start('controller', domain_id)        # first: no command timeout at start
     children.append(controller)
     assert spin_until(executor, lambda: 'controller' in watcher.counters)
     plant = start('plant', domain_id, 'command_timeout:=0.3')
     children.append(plant)
     assert spin_until(executor, throttled(watcher.tracking), timeout=120), watcher.judged
-    hears_both(executor, watcher, tmp_path / 'bag')
+    hears_both()
     timeouts, killed = kill_and_see_it_timed_out(watcher, executor, controller, 'plant',
                                                  'command_timeouts')
     assert spin_until(executor, lambda: watcher.states_after(killed, 101))   # the plant goes on
@@ -349,13 +347,13 @@ def reset_controller(watcher, executor):
 
 
 def test_killed_plant_stops_the_controller_and_after_a_reset_a_new_plant_tracks(
-        watched, domain_id, tmp_path):
-    watcher, executor, children, close_bag = watched
+        watched, domain_id):
+    watcher, executor, children, close_bag, hears_both = watched
     plant = start('plant', domain_id)
     controller = start('controller', domain_id, 'state_timeout:=0.3')
     children += [plant, controller]
     assert spin_until(executor, throttled(watcher.tracking), timeout=120), watcher.judged
-    hears_both(executor, watcher, tmp_path / 'bag')        # the one 0 V command comes after
+    hears_both()                    # the one 0 V command comes after the kill
     timeouts, killed = kill_and_see_it_timed_out(watcher, executor, plant, 'controller',
                                                  'state_timeouts')
     assert spin_until(executor, lambda: watcher.samples.commands[-1] == 0.0)
