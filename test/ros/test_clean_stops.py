@@ -14,12 +14,14 @@
 
 """SIGINT or SIGTERM at a random moment ends every command cleanly: its status, no traceback.
 
-50 interrupts at seeded random delays from the process's start (its imports included, its first
-DELAY_FROM s, the interpreter's own start, not), several at a time: busy nodes (a plant and a
-controller at 1 kHz in wall time, beside a running pair), the recorder recording them, ``sil``
-and ``sil --processes`` recording a lockstep run. A node and the recorder end with 0, ``sil``
-with 130 (README); a bag, if the recorder had started one, is closed: metadata.yaml is there and
-rosbags opens it.
+50 interrupts at seeded random delays from the moment the command has taken SIGINT and SIGTERM
+over (its first step; its imports, about a second, come after it), several at a time: busy nodes
+(a plant and a controller at 1 kHz in wall time, beside a running pair), the recorder recording
+them, ``sil`` and ``sil --processes`` recording a lockstep run. A node and the recorder end with
+0, ``sil`` with 130 (README); a bag, if the recorder had started one, is closed: metadata.yaml is
+there and rosbags opens it. Before that moment a signal meets the interpreter's own start (site
+and the ROS wheels' ``.pth`` hook: 15 ms on a quiet machine, once over 0.6 s on a loaded CI
+machine), where only Python's default handler can answer.
 """
 import os
 import random
@@ -40,7 +42,7 @@ from scenario_runs import CONFIG
 SEED = 13
 INTERRUPTS = 50
 AT_ONCE = 4               # interrupted processes running side by side
-DELAY_FROM = 0.1          # s after the start: the earliest interrupt
+DELAY_FROM = 0.0          # s after the signals are taken over: the earliest interrupt
 NODE_DELAY = 2.5          # s: the latest interrupt of a node or the recorder
 SIL_DELAY = 6.0           # s: the latest interrupt of sil (it imports more, and starts nodes)
 SCENARIO = CONFIG / 'physical.yaml'
@@ -65,12 +67,25 @@ def command(target, domain_id, folder):
     return args
 
 
+def takes_signals(child, timeout=60.0):
+    """Wait until ``child`` catches SIGTERM (Python alone never does): it has run stop_early."""
+    bit = 1 << (signal.SIGTERM - 1)
+    deadline = time.monotonic() + timeout
+    while child.poll() is None and time.monotonic() < deadline:
+        status = Path(f'/proc/{child.pid}/status').read_text()
+        caught = next(line for line in status.splitlines() if line.startswith('SigCgt:'))
+        if int(caught.split()[1], 16) & bit:
+            return
+        time.sleep(0.002)
+
+
 def interrupt(target, signum, delay, domain_id, folder):
-    """Start ``target``, send ``signum`` after ``delay`` s; its status and stderr."""
+    """Start ``target``, send ``signum`` ``delay`` s after it took the signals; status, stderr."""
     domain = domain_id if not target.startswith('sil') else new_domain_id()
     child = subprocess.Popen(command(target, domain_id, folder), start_new_session=True,
                              env={**os.environ, 'ROS_DOMAIN_ID': str(domain)},
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    takes_signals(child)
     try:
         child.communicate(timeout=delay)
     except subprocess.TimeoutExpired:
@@ -143,7 +158,7 @@ def test_a_child_node_stopped_during_its_first_imports_ends_without_a_traceback(
     assert 'Traceback' not in capfd.readouterr().err
 
 
-CONSOLE_STOPS = [0.1, 0.2, 0.4, 0.7, 1.0]     # s after the start: its imports, then its spin
+CONSOLE_STOPS = [0.0, 0.1, 0.2, 0.4, 0.7, 1.0]    # s after it took the signals: imports, spin
 
 
 @pytest.mark.parametrize('delay', CONSOLE_STOPS)
@@ -155,6 +170,7 @@ def test_the_console_script_of_a_node_ros2_runs_ends_cleanly_on_an_early_sigint(
                              start_new_session=True,
                              env={**os.environ, 'ROS_DOMAIN_ID': str(domain_id)},
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    takes_signals(child)
     time.sleep(delay)
     child.send_signal(signal.SIGINT)
     _, stderr = child.communicate(timeout=60)
