@@ -26,29 +26,27 @@ with ``--record``, the bag ``bag/`` that a recorder node wrote during the run.
 """
 from __future__ import annotations
 
+import argparse
+import sys
+from pathlib import Path
+from typing import Optional, Sequence
+
 from .core.stop_request import claim_stop_request, stop_early
-
-if __name__ == '__main__':
-    stop_early()     # a signal during the imports below (a second) is a stop too
-
-import argparse  # noqa: E402
-import sys  # noqa: E402
-from pathlib import Path  # noqa: E402
-from typing import Optional, Sequence  # noqa: E402
-
-from .core.parameters import ParameterError  # noqa: E402
-from .core.scenarios import load_scenario, scenario_path  # noqa: E402
-from .core.study_runs import FILE, row_name  # noqa: E402
-from .output.report import folder_listing, write_run_folder  # noqa: E402
-from .output.tables import format_table  # noqa: E402
-from .ros.bag import STORAGES  # noqa: E402
-from .ros.interface import keep_discovery_local  # noqa: E402
-from .ros.processes import EXECUTORS  # noqa: E402
-from .ros.sil_run import run_sil  # noqa: E402
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     stop_early()     # claimed by run_sil: a signal from now on ends the run with 130
+    # After stop_early, on purpose: these take about a second (rclpy, numpy, matplotlib), and the
+    # console script imports this module before it calls main.
+    from .core.parameters import ParameterError
+    from .core.scenarios import load_scenario, scenario_path
+    from .core.study_runs import FILE, row_name
+    from .output.report import folder_listing, write_run_folder
+    from .output.tables import format_table
+    from .ros.bag import STORAGES
+    from .ros.interface import keep_discovery_local
+    from .ros.processes import EXECUTORS
+    from .ros.sil_run import run_sil
     parser = argparse.ArgumentParser(prog='sil', description=__doc__.split('\n')[0])
     parser.add_argument('scenario', help='scenario file, or the name of one in config/')
     parser.add_argument('--duration', type=float, default=20.0, help='simulated seconds')

@@ -161,12 +161,9 @@ def test_a_child_node_stopped_during_its_first_imports_ends_without_a_traceback(
 CONSOLE_STOPS = [0.0, 0.1, 0.2, 0.4, 0.7, 1.0]    # s after it took the signals: imports, spin
 
 
-@pytest.mark.parametrize('delay', CONSOLE_STOPS)
-def test_the_console_script_of_a_node_ros2_runs_ends_cleanly_on_an_early_sigint(
-        delay, domain_id, tmp_path):
-    """``ros2 run pm_joint_ros plant`` runs this script: a Ctrl-C in its first second is a stop."""
-    script = Path(sys.executable).parent / 'plant'
-    child = subprocess.Popen([str(script), '--ros-args', '--params-file', str(SCENARIO)],
+def interrupt_console_script(args, delay, domain_id):
+    """Start a console script as ``ros2 run`` does; SIGINT ``delay`` s after it took signals."""
+    child = subprocess.Popen([str(Path(sys.executable).parent / args[0]), *args[1:]],
                              start_new_session=True,
                              env={**os.environ, 'ROS_DOMAIN_ID': str(domain_id)},
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -174,4 +171,32 @@ def test_the_console_script_of_a_node_ros2_runs_ends_cleanly_on_an_early_sigint(
     time.sleep(delay)
     child.send_signal(signal.SIGINT)
     _, stderr = child.communicate(timeout=60)
-    assert child.returncode == 0 and 'Traceback' not in stderr, stderr
+    return child.returncode, stderr
+
+
+@pytest.mark.parametrize('delay', CONSOLE_STOPS)
+def test_the_console_script_of_a_node_ros2_runs_ends_cleanly_on_an_early_sigint(
+        delay, domain_id):
+    """``ros2 run pm_joint_ros plant`` runs this script: a Ctrl-C in its first second is a stop."""
+    code, stderr = interrupt_console_script(['plant', '--ros-args', '--params-file',
+                                             str(SCENARIO)], delay, domain_id)
+    assert code == 0 and 'Traceback' not in stderr, stderr
+
+
+@pytest.mark.parametrize('command', ['plant', 'controller', 'record', 'sil'])
+def test_a_command_module_loads_no_rclpy_before_its_main_takes_the_signals(command):
+    """A console script imports the command's module, then calls main: the import is light."""
+    code = (f'import sys, pm_joint_ros.{command}; '
+            'print(sorted(m for m in sys.modules if m.startswith(("rclpy", "numpy"))))')
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          check=True)
+    assert done.stdout.strip() == '[]'
+
+
+@pytest.mark.parametrize('delay', [0.0, 0.3, 0.8])
+def test_the_sil_console_script_ends_with_130_on_a_sigint_during_its_imports(
+        delay, domain_id, tmp_path):
+    """Its imports (about a second) follow its taking the signals: a Ctrl-C then is a stop."""
+    code, stderr = interrupt_console_script(['sil', str(SCENARIO), '--out', str(tmp_path)],
+                                            delay, domain_id)
+    assert code == 130 and 'Traceback' not in stderr, stderr
