@@ -259,7 +259,7 @@ class ControllerNode(Node):
 
 
 def main(args=None) -> int:
-    return run_node('controller', ControllerNode, args)
+    return run_node('controller', ControllerNode, CONTROLLER_PARAMETERS, args)
 
 
 if __name__ == '__main__':

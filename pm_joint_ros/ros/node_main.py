@@ -21,13 +21,14 @@ traceback from ``take_message`` and leaves a recorder no way to take what is sti
 from __future__ import annotations
 
 import sys
-from typing import Callable, List, Optional
+from typing import Callable, List, Optional, Sequence
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from ..core.parameter_fields import ParameterSpec
 from ..core.parameters import ParameterError
 from ..core.scenarios import read_parameter_file
 from ..core.stop_request import claim_stop_request, ignore_further_signals
@@ -41,15 +42,36 @@ def parameter_files(args: List[str]) -> List[str]:
     return [args[i + 1] for i, arg in enumerate(args[:-1]) if arg == '--params-file']
 
 
-def run_node(name: str, make_node: Callable[[], Node], args: Optional[List[str]] = None) -> int:
+def wants_help(argv: Sequence[str]) -> bool:
+    """``-h`` or ``--help`` among the command's own arguments (those before ``--ros-args``)."""
+    own = argv[1:argv.index('--ros-args')] if '--ros-args' in argv else argv[1:]
+    return bool({'-h', '--help'} & set(own))
+
+
+def usage(name: str, specs: Sequence[ParameterSpec]) -> str:
+    """What ``--help`` prints: the command line and the node's parameters (docs/parameters.md)."""
+    lines = [f'usage: ros2 run pm_joint_ros {name} [--ros-args [--params-file FILE] '
+             '[-p NAME:=VALUE] [-r FROM:=TO] ...]', '',
+             'parameters (default, allowed values; "run time": may change with ros2 param set):']
+    lines += [f"  {s.name} = {s.default!r}, {s.allowed}{', run time' if s.dynamic else ''}: "
+              f'{s.text}' for s in specs]
+    return '\n'.join(lines)
+
+
+def run_node(name: str, make_node: Callable[[], Node], specs: Sequence[ParameterSpec],
+             args: Optional[List[str]] = None) -> int:
     """Run one node until SIGINT, SIGTERM or shutdown; 0 on a clean end, 2 on a user error.
 
     Parameter files are checked first, so that a missing or malformed file is said in one line
     naming it (rcl's own parser would print a long traceback). Before the node is destroyed, a
     node with a ``drain()`` method is given the chance to take what its subscriptions still
-    hold (the recorder writes it to its bag).
+    hold (the recorder writes it to its bag). ``--help`` prints the node's parameters (``specs``)
+    and starts nothing.
     """
     argv = sys.argv if args is None else args
+    if wants_help(argv):
+        print(usage(name, specs))
+        return 0
     keep_discovery_local()
     stop = claim_stop_request()
     files = parameter_files(argv)

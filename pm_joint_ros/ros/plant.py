@@ -230,7 +230,7 @@ class PlantNode(Node):
 
 
 def main(args=None) -> int:
-    return run_node('plant', PlantNode, args)
+    return run_node('plant', PlantNode, PLANT_PARAMETERS, args)
 
 
 if __name__ == '__main__':

@@ -200,7 +200,7 @@ class RecorderNode(Node):
 
 
 def main(args=None) -> int:
-    return run_node('record', RecorderNode, args)
+    return run_node('record', RecorderNode, specs_of(RecorderOptions), args)
 
 
 if __name__ == '__main__':

@@ -242,3 +242,15 @@ def test_docs_parameters_md_lists_every_parameter_of_the_three_nodes_as_declared
 def test_stamps_are_those_of_rclpy_time(nanoseconds):
     assert stamp_of(nanoseconds) == Time(nanoseconds=nanoseconds).to_msg()
     assert nanoseconds_of(stamp_of(nanoseconds)) == nanoseconds
+
+
+@pytest.mark.parametrize('command, parameter', [('plant', 'input_limit'),
+                                                ('controller', 'feedback_gain'),
+                                                ('record', 'output')])
+def test_help_prints_the_parameters_and_starts_no_node(command, parameter, tmp_path):
+    done = subprocess.run([sys.executable, '-m', f'pm_joint_ros.{command}', '--help'],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith(f'usage: ros2 run pm_joint_ros {command} [--ros-args ')
+    assert f'\n  {parameter} = ' in done.stdout
+    assert list(tmp_path.iterdir()) == []          # the recorder began no bag here
