@@ -29,6 +29,7 @@ from typing import Dict, List, Tuple
 
 import numpy as np
 
+from pm_joint_ros.core.metrics import total_variation_rate
 from pm_joint_ros.core.scenarios import load_scenario, scenario_path
 from pm_joint_ros.core.study_runs import FILE, run
 
@@ -38,10 +39,6 @@ EDGES = (5.0, 20.0, 40.0, 60.0, 100.0, 140.0, 200.0)
 def windows(duration: float) -> List[Tuple[float, float]]:
     edges = [e for e in EDGES if e < duration] + [duration]
     return list(zip(edges[:-1], edges[1:]))
-
-
-def rate_of_variation(values: np.ndarray, seconds: float) -> float:
-    return float(np.abs(np.diff(values)).sum() / seconds)
 
 
 def sign_changes(values: np.ndarray, seconds: float) -> float:
@@ -75,12 +72,12 @@ def main() -> int:
     for start, end in windows(args.duration):
         w = (trace['t'] >= start) & (trace['t'] < end)
         ws = (state['t'] >= start) & (state['t'] < end)
-        seconds = end - start
+        seconds, t = end - start, trace['t'][w]
         desired = trace['u_dc'][w] + trace['u_dr'][w]
         print(f'{start:5.0f}-{end:<5.0f} {np.sqrt(np.mean(trace["e1"][w] ** 2)):8.2e} '
-              f'{rate_of_variation(trace["u"][w], seconds):8.1f} '
-              f'{rate_of_variation(trace["u_dl"][w], seconds):8.1f} '
-              f'{feedback_gain * rate_of_variation(trace["r"][w], seconds):8.1f} '
+              f'{total_variation_rate(t, trace["u"][w]):8.1f} '
+              f'{total_variation_rate(t, trace["u_dl"][w]):8.1f} '
+              f'{feedback_gain * total_variation_rate(t, trace["r"][w]):8.1f} '
               f'{sign_changes(desired, seconds):25.1f} '
               f'{sign_changes(trace["v"][w], seconds):5.1f} '
               f'{np.mean(state["norm_Va"][ws]):8.3g} '
