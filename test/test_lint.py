@@ -28,7 +28,7 @@ from ament_pep257.main import main as pep257_main
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-SOURCES = ['pm_joint_ros', 'test', 'setup.py']
+SOURCES = ['pm_joint_ros', 'test', 'tools', 'setup.py']
 NOTICE = re.compile(r'^# Copyright 20\d\d \S', re.M)
 LICENCE = '# Licensed under the Apache License, Version 2.0 (the "License");'
 

@@ -19,9 +19,9 @@
 A line per window (edges 5, 20, 40, 60, 100, 140, 200 s, cut at the duration): RMS of e1 (true
 angle), the total variation rate of u and of the parts of (10) that make it rough, the inverse's
 ``u_dl`` and the feedback ``K_r r``, how often the desired output ``u_dc + u_dr`` and the
-actuator's output ``v`` change sign, and the means of ``||V_a||`` and ``zeta``. ``--set`` overrides the file's controller values
-(numbers). docs/actuator_sensor.md §8 quotes window figures computed this way (default
-scenario: physical_encoder).
+actuator's output ``v`` change sign, and the means of ``||V_a||`` and ``zeta``. ``--set``
+overrides the file's controller values (numbers). docs/actuator_sensor.md §8 quotes window
+figures computed this way (default scenario: physical_encoder).
 """
 import argparse
 import sys
