@@ -21,7 +21,7 @@ figure is the median over repeats, with the smallest and largest repeat as its s
 two things are compared, both are measured in the same run on the same inputs.
 
 Sections:
-* ``controller``: one control step (``AdaptiveController.step``), paper sizes and larger, and pd.
+* ``controller``: one control step (``ControlLaw.step``), paper sizes and larger, and pd.
 * ``compensator``: the paper's static NN2 against the same network solved, as a recurrent
   compensator must, for its fixed point ``u_dl = NN(u_dc - u_dl + u_dr, ...)`` at every step.
 * ``offline``: simulated seconds per wall second of the offline simulation at 1 and 10 kHz.
@@ -69,7 +69,7 @@ from rclpy.subscription import Subscription
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
-from .core.control_law import AdaptiveController
+from .core.control_law import ControlLaw
 from .core.model import advance
 from .core.network import sigmoid
 from .core.parameters import build_controller, build_plant, build_reference
@@ -148,7 +148,7 @@ def bench_controller(scenario: Scenario, repeats: int, steps: int) -> List[Dict[
         controller = build_controller({**scenario.controller, 'law': law,
                                        'hidden_dynamics': n, 'hidden_compensator': m})
 
-        def measure(controller: AdaptiveController = controller) -> float:
+        def measure(controller: ControlLaw = controller) -> float:
             controller.reset()
             start = time.perf_counter()
             for k in range(y1.size):

@@ -36,13 +36,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum
-from typing import Dict, NamedTuple, Optional, Tuple
+from operator import attrgetter
+from typing import Any, Dict, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
 from .deadzone import DeadZone
-from .deadzone_inverse import AdaptiveDeadZoneInverse, InverseBounds, InverseGains
+from .deadzone_inverse import AdaptiveDeadZoneInverse, InverseBounds, InverseGains, Ops
 from .network import sigmoid
+from .operations import ONE_RUN, Runs
 from .parameter_fields import check_fields, parameter
 from .reference import ReferenceSample
 
@@ -106,10 +108,11 @@ class Gains:
         check_fields(self)
 
     @property
-    def inverse(self) -> InverseGains:
+    def inverse_gains(self) -> InverseGains:
         """The gains of the adaptive dead-zone inverse."""
-        return InverseGains(self.rate_breakpoint, self.rate_slope, self.inverse_smoothing,
-                            self.branch_filter, self.inverse_normalization)
+        return InverseGains(rate_breakpoint=self.rate_breakpoint, rate_slope=self.rate_slope,
+                            smoothing=self.inverse_smoothing, branch_filter=self.branch_filter,
+                            normalization=self.inverse_normalization)
 
 
 PRESETS: Dict[str, Gains] = {
@@ -122,17 +125,25 @@ PRESETS: Dict[str, Gains] = {
     # docs/compensator.md; alpha = 0.1 chatters on one of the 40 random dead-zones)
     'inverse': Gains(alpha=0.12),
     # for adaptive_inverse behind a valve whose range the controller knows (command_limit > 0):
-    # inverse with I_zeta = 0.01. In steady state zeta's gradient is ~4e-5 (r ~ 3e-4), so the
-    # loop runs on the zeta the saturated start leaves, and 0.05 leaks it away (0.005 / s): on the
-    # 20 random physical joints 19 of 20 within 2e-4 rad instead of 17 (docs/actuator_sensor.md)
+    # inverse with I_zeta = 0.01. In steady state zeta's gradient is tiny, so the loop runs on
+    # the zeta the saturated start leaves, which I_zeta = 0.05 leaks away
+    # (docs/actuator_sensor.md §2.3)
     'inverse_valve': Gains(alpha=0.12, leak_zeta=0.01),
     # for adaptive_inverse on an encoder without a velocity sensor (velocity_source: observer):
-    # inverse_valve with a slower branch choice, tau = 0.2 s (the observer's quantization noise
-    # in the desired output is amplified ~70x by the branch switch while the output crosses 0:
-    # 24 of Case 2's 36 V/s); with I_zeta = 0.05 zeta leaks from 1.9 to 1.0 in 130 s and the
-    # loop drifts into chatter
+    # inverse_valve with a slower branch choice, tau = 0.2 s (the branch switch amplifies the
+    # observer's quantization noise in the desired output while it crosses 0); with
+    # I_zeta = 0.05 zeta leaks away and the loop drifts into chatter (docs/actuator_sensor.md §3)
     'inverse_observer': Gains(alpha=0.12, leak_zeta=0.01, branch_filter=0.2),
 }
+
+
+class Weights(NamedTuple):
+    """The weights of NN1 and NN2."""
+
+    w_a: np.ndarray      # W_a, 3 x n: NN1's input weights (held)
+    v_a: np.ndarray      # V_a, n + 1: NN1's output weights (14)
+    w_b: np.ndarray      # W_b, 5 x m: NN2's input weights (18)
+    v_b: np.ndarray      # V_b, m + 1: NN2's output weights (17)
 
 
 @dataclass(frozen=True)
@@ -156,7 +167,7 @@ class NetworkStructure:
     def __post_init__(self) -> None:
         check_fields(self)
 
-    def initial_weights(self) -> Dict[str, np.ndarray]:
+    def initial_weights(self) -> Weights:
         """W_a (3 x n), V_a (n+1), W_b (5 x m), V_b (m+1) as set at t = 0."""
         n, m = self.hidden_dynamics, self.hidden_compensator
         if self.initialization == 'constant':
@@ -167,8 +178,8 @@ class NetworkStructure:
             half_width = abs(self.initial_input_weight)
             w_a = rng.uniform(-half_width, half_width, (3, n))
             w_b = rng.uniform(-half_width, half_width, (5, m))
-        return {'W_a': w_a, 'V_a': np.full(n + 1, self.initial_output_weight),
-                'W_b': w_b, 'V_b': np.full(m + 1, self.initial_output_weight)}
+        return Weights(w_a, np.full(n + 1, self.initial_output_weight),
+                       w_b, np.full(m + 1, self.initial_output_weight))
 
 
 class ControlOutput(NamedTuple):
@@ -178,6 +189,7 @@ class ControlOutput(NamedTuple):
     fraction of the law's unclipped command (10) that is published (1 when not clipped); when it
     is below 1, (10) holds for ``u / sigma``. ``v_hat``: the output the law expects the
     actuator to give for ``u``; NaN means ``(u_dc + u_dr) sigma`` (the intended output, clipped).
+    For B runs (``ControlLaw.stacked``) each field is an array of B values or one float for all.
     """
 
     u: float
@@ -214,187 +226,286 @@ class LawLimits:
         return (-self.command_limit, self.command_limit) if self.command_limit > 0.0 else None
 
 
-def saturation(u: float, low: float, high: float) -> Tuple[float, float]:
-    """(clip(u, low, high), sigma): sigma = clipped / u, the anti-windup scale (1 inside)."""
-    if u > high:
-        return high, high / u
-    if u < low:
-        return low, low / u
-    return u, 1.0
+class StepCoefficients(NamedTuple):
+    """The gains as the step uses them for one period dt (arrays of B runs for ``Runs``)."""
+
+    k: Any
+    feedback_gain: Any
+    alpha: Any
+    xi: Any
+    xi_squared: Any
+    leak_zeta: Any
+    decay_va: Any                # 1 - dt gamma I of (14), (17), (18)
+    decay_vb: Any
+    decay_wb: Any
+    dt_va: Any                   # dt gamma of (14), (17), (18), (23)
+    dt_vb: Any
+    dt_wb: Any
+    dt_zeta: Any
+    inverse_gains: Any           # InverseGains (a tuple of them for Runs)
 
 
-class AdaptiveController:
-    """The control law of Sec. III (or an ablation), with its adaptive state."""
+def step_coefficients(gains: Any, dt: float, ops: Ops = ONE_RUN) -> StepCoefficients:
+    """``StepCoefficients`` of one run's ``Gains`` (of each run's, for ``Runs``)."""
+    k, feedback_gain, alpha, xi, rate_va, rate_vb, rate_wb, rate_zeta, leak_va, leak_vb, \
+        leak_wb, leak_zeta = (ops.gather(gains, attrgetter(name)) for name in (
+            'k', 'feedback_gain', 'alpha', 'xi', 'rate_va', 'rate_vb', 'rate_wb', 'rate_zeta',
+            'leak_va', 'leak_vb', 'leak_wb', 'leak_zeta'))
+    # the weight laws' factors, w += dt gamma (r (...) - I w) being
+    # w (1 - dt gamma I) + dt gamma r (...)
+    return StepCoefficients(
+        k, feedback_gain, alpha, xi, xi * xi, leak_zeta,
+        ops.per_run(1.0 - dt * rate_va * leak_va), ops.per_run(1.0 - dt * rate_vb * leak_vb),
+        ops.per_run(1.0 - dt * rate_wb * leak_wb, axes=2),
+        dt * rate_va, dt * rate_vb, dt * rate_wb, dt * rate_zeta,
+        ops.each_run(attrgetter('inverse_gains'), gains))
+
+
+NORM_NAMES = ('norm_Va', 'norm_Vb', 'norm_Wb', 'zeta')
+
+
+class ControlLaw:
+    """A control law of ``Law`` (the paper's or an ablation) with its adaptive state.
+
+    One run's (``ops`` ``ONE_RUN``: the nodes, ``simulate``), or B runs' of one law and network
+    size over a leading axis (``stacked``: ``batch.simulate_batch``); the step is the same code.
+    """
 
     def __init__(self, gains: Gains = PRESETS['default'],
                  structure: NetworkStructure = NetworkStructure(),
                  law: Law = Law.ADAPTIVE_NN,
                  inverse_bounds: InverseBounds = InverseBounds(),
-                 limits: LawLimits = LawLimits()) -> None:
-        self.gains = gains
-        self.structure = structure
-        self.law = Law(law)
-        # the prior bound of zeta (none: inf); the command's range, None without a limit (the
-        # law wrapped by the oracle gets the range of the actuator's output instead)
-        self.zeta_max = limits.zeta_max if limits.zeta_max > 0.0 else math.inf
+                 limits: LawLimits = LawLimits(),
+                 command_range: Optional[Tuple[float, float]] = None) -> None:
+        """``command_range``: where the command is clipped, if not ``limits``' (-U, U)."""
+        self.ops: Ops = ONE_RUN
+        self.gains: Any = gains
+        self.structure: Any = structure
+        self.kind = Law(law)
         self.limits = limits
-        self.command_range: Optional[Tuple[float, float]] = limits.command_range
-        self.inverse = AdaptiveDeadZoneInverse(inverse_bounds) \
-            if self.law is Law.ADAPTIVE_INVERSE else None
+        self.zeta_max: Any = limits.zeta_max if limits.zeta_max > 0.0 else None
+        self.command_range: Any = command_range or limits.command_range
+        self.deadzone_inverse = AdaptiveDeadZoneInverse(inverse_bounds) \
+            if self.kind is Law.ADAPTIVE_INVERSE else None
+        # D_hat(u) for the observer; the batch leaves it out where no observer needs it
+        self.estimate_output = True
+        self._coefficients_of: Tuple[Any, float] = (None, math.nan)
         self.reset()
 
+    @classmethod
+    def stacked(cls, laws: Sequence[ControlLaw], estimate_output: bool = True) -> ControlLaw:
+        """B laws of one law and network size as one, their state as it is now."""
+        first = laws[0]
+        if any(c.kind is not first.kind or c.structure.hidden_dynamics !=
+               first.structure.hidden_dynamics or c.structure.hidden_compensator !=
+               first.structure.hidden_compensator for c in laws):
+            raise ValueError('a batch has one law and one network size')
+        batch = cls.__new__(cls)
+        batch.ops = ops = Runs(len(laws))
+        batch.gains = tuple(c.gains for c in laws)
+        batch.structure = tuple(c.structure for c in laws)
+        batch.kind, batch.limits = first.kind, tuple(c.limits for c in laws)
+        zeta_max = ops.gather(laws, lambda c: math.inf if c.zeta_max is None else c.zeta_max)
+        batch.zeta_max = zeta_max if np.isfinite(zeta_max).any() else None
+        batch.command_range = ops.ranges([c.command_range for c in laws])
+        batch.deadzone_inverse = None if first.deadzone_inverse is None else \
+            AdaptiveDeadZoneInverse.stacked([c.deadzone_inverse for c in laws])
+        batch.estimate_output = estimate_output
+        batch._coefficients_of = (None, math.nan)
+        for name in ('w_a', 'v_a', 'w_b', 'v_b', 'zeta'):
+            setattr(batch, name, ops.gather(laws, attrgetter(name)))
+        batch._allocate()
+        return batch
+
     def reset(self) -> None:
-        """Put every adaptive weight and zeta back to its initial value."""
-        weights = self.structure.initial_weights()
-        self.w_a: np.ndarray = weights['W_a']
-        self.v_a: np.ndarray = weights['V_a']
-        self.w_b: np.ndarray = weights['W_b']
-        self.v_b: np.ndarray = weights['V_b']
-        self.zeta = 0.0
-        if self.inverse is not None:
-            self.inverse.reset()
-        n, m = self.structure.hidden_dynamics, self.structure.hidden_compensator
-        self._psi_a = np.ones(n + 1)
-        self._psi_b = np.ones(m + 1)
-        self._z_b = np.zeros(m)
-        self._y1 = np.ones(3)
-        self._y2 = np.ones(5)
+        """Put every adaptive weight, zeta and the inverse's estimate back to their start."""
+        self.w_a, self.v_a, self.w_b, self.v_b = self.ops.gather(
+            self.structure, NetworkStructure.initial_weights)
+        self.zeta = self.ops.zeros()
+        if self.deadzone_inverse is not None:
+            self.deadzone_inverse.reset()
+        self._allocate()
+
+    def _allocate(self) -> None:
+        """The step's work arrays; NN2's norms are recomputed (it is held without NN2)."""
+        ops = self.ops
+        n, m = self.v_a.shape[-1] - 1, self.v_b.shape[-1] - 1
+        self._hidden_a = ops.array(n)
+        self._psi_a = ops.array(n + 1, fill=1.0)
+        self._psi_b = ops.array(m + 1, fill=1.0)
+        self._z_b = ops.array(m)
+        self._y1 = ops.array(3, fill=1.0)
+        self._y2 = ops.array(5, fill=1.0)
+        self._held_nn2_norms: Optional[Tuple[Any, Any]] = None
 
     @property
     def adapts(self) -> bool:
-        return self.law is not Law.PD
+        return self.kind is not Law.PD
 
     @property
     def compensates(self) -> bool:
-        return self.law is Law.ADAPTIVE_NN
+        return self.kind is Law.ADAPTIVE_NN
 
-    def norms(self) -> Dict[str, Optional[float]]:
-        """||V_a||, ||V_b||, ||W_b|| (Frobenius) and zeta; None for a law without them."""
+    def coefficients(self, dt: float) -> StepCoefficients:
+        """The gains as the step uses them for a period dt, formed again when either changes."""
+        if self._coefficients_of[0] is not self.gains or self._coefficients_of[1] != dt:
+            self._coefficients = step_coefficients(self.gains, dt, self.ops)
+            self._coefficients_of = (self.gains, dt)
+        return self._coefficients
+
+    def norms(self) -> Any:
+        """||V_a||, ||V_b||, ||W_b|| (Frobenius) and zeta, None for a law without them.
+
+        A dict for one run; for B runs a list of B dicts.
+        """
         if not self.adapts:
-            return {'norm_Va': None, 'norm_Vb': None, 'norm_Wb': None, 'zeta': None}
-        return {'norm_Va': float(np.linalg.norm(self.v_a)),
-                'norm_Vb': float(np.linalg.norm(self.v_b)),
-                'norm_Wb': float(np.linalg.norm(self.w_b)), 'zeta': float(self.zeta)}
+            return self.ops.each_run(lambda _: dict.fromkeys(NORM_NAMES), self.zeta)
+        return self.ops.each_run(
+            lambda v_a, v_b, w_b, zeta: dict(zip(NORM_NAMES, (
+                float(np.linalg.norm(v_a)), float(np.linalg.norm(v_b)),
+                float(np.linalg.norm(w_b)), float(zeta)))),
+            self.v_a, self.v_b, self.w_b, self.zeta)
 
     def weights_finite(self) -> bool:
         return bool(np.isfinite(self.v_a).all() and np.isfinite(self.v_b).all()
-                    and np.isfinite(self.w_b).all() and math.isfinite(self.zeta)
-                    and (self.inverse is None or self.inverse.finite()))
+                    and np.isfinite(self.w_b).all() and np.isfinite(self.zeta).all()
+                    and (self.deadzone_inverse is None or self.deadzone_inverse.finite()))
 
-    def step(self, y1: float, y2: float, ref: ReferenceSample, dt: float,
-             r_inverse: Optional[float] = None) -> ControlOutput:
+    def _nn2_norms(self) -> Tuple[Any, Any]:
+        """||W_b||, ||V_b||: every step while NN2 adapts, once while it is held."""
+        if self.compensates:
+            return self.ops.norm(self.w_b), self.ops.norm(self.v_b)
+        if self._held_nn2_norms is None:
+            self._held_nn2_norms = self.ops.norm(self.w_b), self.ops.norm(self.v_b)
+        return self._held_nn2_norms
+
+    def step(self, y1: Any, y2: Any, ref: ReferenceSample, dt: float,
+             r_inverse: Any = None) -> ControlOutput:
         """Compute u from the state sampled now, then advance the weight laws by dt.
 
         ``r_inverse``: the filtered error the inverse's update learns from, if not r itself.
         """
-        g = self.gains
+        ops, c = self.ops, self.coefficients(dt)
         e1 = y1 - ref.position
         e2 = y2 - ref.velocity
-        r = g.k * e1 + e2                                                   # (7)
-        y_d = -ref.acceleration + g.k * e2                                  # (8)
+        r = c.k * e1 + e2                                                   # (7)
+        y_d = -ref.acceleration + c.k * e2                                  # (8)
         if not self.adapts:
-            u = -y_d - g.feedback_gain * r
+            u = -y_d - c.feedback_gain * r
             if self.command_range is None:
                 return ControlOutput(u, e1, e2, r, u, 0.0, 0.0, 0.0)
-            u_sat, sigma = saturation(u, *self.command_range)
+            u_sat, sigma = ops.saturation(u, *self.command_range)
             return ControlOutput(u_sat, e1, e2, r, u, 0.0, 0.0, 0.0, sigma)
 
         # NN1: g_hat = V_a^T Psi(W_a^T Y1)
-        y_in1 = self._y1
-        y_in1[0] = y1
-        y_in1[1] = y2
-        psi_a = self._psi_a
-        hidden_a = psi_a[:-1]                       # a view: Psi's hidden units, set in place
-        np.dot(y_in1, self.w_a, out=hidden_a)
-        sigmoid(hidden_a, out=hidden_a)
-        g_hat = float(np.dot(self.v_a, psi_a))
-        u_dc = -g_hat - y_d - g.feedback_gain * r                           # (13)
+        y_in1, psi_a = self._y1, self._psi_a
+        y_in1[..., 0] = y1
+        y_in1[..., 1] = y2
+        sigmoid(ops.vector_matrix(y_in1, self.w_a, out=self._hidden_a), out=psi_a[..., :-1])
+        g_hat = ops.dot(self.v_a, psi_a)
+        u_dc = -g_hat - y_d - c.feedback_gain * r                           # (13)
 
         # NN2 input and output
-        v_b, w_b = self.v_b, self.w_b
-        norm_wb = math.sqrt(float(np.vdot(w_b, w_b)))
-        norm_vb = math.sqrt(float(np.dot(v_b, v_b)))
-        scaled_r, norms_b = r / g.alpha, norm_wb + norm_vb
-        y_in2 = self._y2
-        y_in2[0] = u_dc
-        y_in2[1] = scaled_r
-        y_in2[2] = g.xi
-        y_in2[3] = norms_b
-        z_b = np.dot(y_in2, w_b, out=self._z_b)
-        psi_b = self._psi_b
-        s_b = sigmoid(z_b, out=psi_b[:-1])
-        u_dl = float(np.dot(v_b, psi_b)) if self.compensates else 0.0      # (16)
+        norm_wb, norm_vb = self._nn2_norms()
+        scaled_r, norms_b = r / c.alpha, norm_wb + norm_vb
+        u_dl: Any = 0.0
+        if self.compensates:
+            y_in2, psi_b = self._y2, self._psi_b
+            y_in2[..., 0] = u_dc
+            y_in2[..., 1] = scaled_r
+            y_in2[..., 2] = c.xi
+            y_in2[..., 3] = norms_b
+            z_b = ops.vector_matrix(y_in2, self.w_b, out=self._z_b)
+            s_b = sigmoid(z_b, out=psi_b[..., :-1])
+            u_dl = ops.dot(self.v_b, psi_b)                                 # (16)
 
         # robust term
-        norm_y2 = math.sqrt(u_dc * u_dc + scaled_r * scaled_r + g.xi * g.xi
-                            + norms_b * norms_b + 1.0)                      # ||Y2||
+        norm_y2 = ops.sqrt(u_dc * u_dc + scaled_r * scaled_r + c.xi_squared
+                           + norms_b * norms_b + 1.0)                       # ||Y2||
         p = 1.0 + norm_y2 + norm_wb * norm_y2 + norm_vb * norm_y2         # (20)
-        th = math.tanh(r * p / g.alpha)
+        th = ops.tanh(r * p / c.alpha)
         u_dr = -self.zeta * p * th                                          # (22)
-        if self.inverse is not None:
+        inverse = self.deadzone_inverse
+        if inverse is not None:
             # adaptive inverse: the desired actuator output u_dc + u_dr goes through the inverse
             # of the estimated dead-zone; u_dl is what that adds, so that (10) still holds
             v_desired = u_dc + u_dr
-            shaping = g.inverse
-            u_dl = v_desired - self.inverse.command(v_desired, shaping, dt)
+            u_dl = v_desired - inverse.command(v_desired, c.inverse_gains, dt)
         u = u_dc - u_dl + u_dr                                              # (10)
-        sigma = 1.0
+        sigma: Any = 1.0
         if self.command_range is not None:
-            u, sigma = saturation(u, *self.command_range)
+            u, sigma = ops.saturation(u, *self.command_range)
         # the adaptations learn from r sigma, the part of the command the valve passes
         # (anti-windup; r itself when nothing is clipped, so the unlimited law is unchanged)
-        r_a = r if sigma == 1.0 else r * sigma
-        v_hat = math.nan
-        if self.inverse is not None:
-            v_hat = self.inverse.output_estimate(u)         # before the update, as u was made
-            self.inverse.update(r_a if r_inverse is None else r_inverse * sigma, shaping, dt)
+        r_a = r * sigma
+        v_hat: Any = math.nan
+        if inverse is not None:
+            if self.estimate_output:
+                v_hat = inverse.output_estimate(u)      # before the update, as u was made
+            inverse.update(r_a if r_inverse is None else r_inverse * sigma, c.inverse_gains, dt)
 
-        # weight laws, forward Euler over dt: w += dt gamma (r (...) - I w), written as
-        # w (1 - dt gamma I) + dt gamma r (...) to spend fewer array operations
-        self.v_a *= 1.0 - dt * g.rate_va * g.leak_va                       # (14)
-        self.v_a += (dt * g.rate_va * r_a) * psi_a
+        # weight laws, forward Euler over dt: w (1 - dt gamma I) + dt gamma r (...)
+        self.v_a *= c.decay_va                                              # (14)
+        self.v_a += ops.per_run(c.dt_va * r_a) * psi_a
         if self.compensates:
-            ds = s_b * (1.0 - s_b)                  # Psi_b' = [diag(ds); 0]
-            grad_wb = v_b[:-1] * ds                 # V_b^T Psi_b', from V_b before (17)
-            step_vb = dt * g.rate_vb * r_a
-            v_b *= 1.0 - dt * g.rate_vb * g.leak_vb                        # (17)
+            v_b = self.v_b
+            ds = s_b * (1.0 - s_b)                      # Psi_b' = [diag(ds); 0]
+            grad_wb = v_b[..., :-1] * ds                # V_b^T Psi_b', from V_b before (17)
+            step_vb = ops.per_run(c.dt_vb * r_a)
+            v_b *= c.decay_vb                                               # (17)
             v_b += step_vb * psi_b
-            v_b[:-1] -= step_vb * (ds * z_b)        # - Psi_b' W_b^T Y2
-            w_b *= 1.0 - dt * g.rate_wb * g.leak_wb                        # (18)
-            w_b += ((dt * g.rate_wb * r_a) * y_in2)[:, None] * grad_wb     # Y2 V_b^T Psi_b'
-        self.zeta += dt * g.rate_zeta * (r_a * p * th - g.leak_zeta * self.zeta)  # (23)
-        if self.zeta > self.zeta_max:                   # projection onto the prior bound
-            self.zeta = self.zeta_max
+            v_b[..., :-1] -= step_vb * (ds * z_b)       # - Psi_b' W_b^T Y2
+            self.w_b *= c.decay_wb                                          # (18)
+            self.w_b += (ops.per_run(c.dt_wb * r_a) * y_in2)[..., :, None] \
+                * grad_wb[..., None, :]                 # Y2 V_b^T Psi_b'
+        zeta = self.zeta + c.dt_zeta * (r_a * p * th - c.leak_zeta * self.zeta)   # (23)
+        # projection onto the prior bound
+        self.zeta = zeta if self.zeta_max is None else ops.minimum(zeta, self.zeta_max)
         return ControlOutput(u, e1, e2, r, u_dc, u_dl, u_dr, g_hat, sigma, v_hat)
 
 
 class OracleInverse:
     """``nn_no_compensator`` followed by the exact inverse of the true dead-zone.
 
-    docs/design.md §4.5.
-
-    An upper bound on what any compensator can give, not a competitor: it reads the
-    plant's secret.
+    docs/design.md §4.5. An upper bound on what any compensator can give, not a competitor: it
+    reads the plant's secret. With a command limit U the wrapped law is limited to the outputs
+    [D(-U), D(U)] the valve can reach, so that its anti-windup sees what the limit does.
     """
 
-    def __init__(self, controller: AdaptiveController, deadzone: DeadZone) -> None:
-        if controller.law is not Law.NN_NO_COMPENSATOR:
-            raise ValueError('the oracle wraps the nn_no_compensator law')
-        self.controller = controller
-        self.deadzone = deadzone
-        # with a command limit U the wrapped law is limited to the outputs [D(-U), D(U)] the
-        # valve can reach, so that its anti-windup sees what the limit does to the output
-        self.command_range = controller.command_range
-        if self.command_range is not None:
-            controller.command_range = (deadzone.output(self.command_range[0]),
-                                        deadzone.output(self.command_range[1]))
+    def __init__(self, deadzone: DeadZone, gains: Gains = PRESETS['default'],
+                 structure: NetworkStructure = NetworkStructure(),
+                 limits: LawLimits = LawLimits()) -> None:
+        self.ops: Ops = ONE_RUN
+        self.deadzone: Any = deadzone
+        self.command_range: Any = limits.command_range
+        output_range = None if self.command_range is None else \
+            (deadzone.output(self.command_range[0]), deadzone.output(self.command_range[1]))
+        self.law = ControlLaw(gains, structure, Law.NN_NO_COMPENSATOR, limits=limits,
+                              command_range=output_range)
 
-    def norms(self) -> Dict[str, Optional[float]]:
-        return self.controller.norms()
+    @classmethod
+    def stacked(cls, oracles: Sequence[OracleInverse], deadzones: Any) -> OracleInverse:
+        """B oracles as one; ``deadzones``: their dead-zones as one (``output``, ``inverse``)."""
+        batch = cls.__new__(cls)
+        batch.ops = Runs(len(oracles))
+        batch.deadzone = deadzones
+        batch.command_range = batch.ops.ranges([o.command_range for o in oracles])
+        batch.law = ControlLaw.stacked([o.law for o in oracles])
+        return batch
 
-    def step(self, y1: float, y2: float, ref: ReferenceSample, dt: float) -> ControlOutput:
-        out = self.controller.step(y1, y2, ref, dt)
+    def norms(self) -> Any:
+        return self.law.norms()
+
+    def reset(self) -> None:
+        self.law.reset()
+
+    def coefficients(self, dt: float) -> StepCoefficients:
+        return self.law.coefficients(dt)
+
+    def step(self, y1: Any, y2: Any, ref: ReferenceSample, dt: float) -> ControlOutput:
+        ops = self.ops
+        out = self.law.step(y1, y2, ref, dt)
         u = self.deadzone.inverse(out.u)
         if self.command_range is not None:          # only rounding can put it beyond the limit
-            u = min(max(u, self.command_range[0]), self.command_range[1])
+            u = ops.minimum(ops.maximum(u, self.command_range[0]), self.command_range[1])
         return out._replace(u=u, u_dl=out.u - u, v_hat=self.deadzone.output(u))

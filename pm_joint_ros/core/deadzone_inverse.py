@@ -42,10 +42,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from operator import attrgetter
+from typing import Any, NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from .operations import ONE_RUN, OneRun, Runs
 from .parameter_fields import ParameterError, check_fields, parameter
+
+Ops = Union[OneRun, Runs]
 
 
 @dataclass(frozen=True)
@@ -90,62 +95,110 @@ class InverseGains:
     normalization: float     # r_n (rad/s): the update is divided by n = 1 + (r / r_n)^2
 
 
+class InverseSteps(NamedTuple):
+    """The inverse's gains as its step uses them for one period dt."""
+
+    filter_gain: Any         # min(dt / tau, 1): the branch filter's step
+    smoothing: Any           # epsilon
+    normalization: Any       # r_n
+    rates: Any               # dt Gamma's diagonal: [gamma_b, gamma_q, gamma_b, gamma_q]
+    dt: float
+
+
+def inverse_steps(gains: Any, dt: float, ops: Ops = ONE_RUN) -> InverseSteps:
+    """``InverseSteps`` of one run's ``InverseGains`` (of each run's, for ``Runs``)."""
+    rate_b = ops.gather(gains, attrgetter('rate_breakpoint'))
+    rate_q = ops.gather(gains, attrgetter('rate_slope'))
+    return InverseSteps(ops.minimum(dt / ops.gather(gains, attrgetter('branch_filter')), 1.0),
+                        ops.gather(gains, attrgetter('smoothing')),
+                        ops.gather(gains, attrgetter('normalization')),
+                        np.stack([rate_b, rate_q, rate_b, rate_q], axis=-1), dt)
+
+
 class AdaptiveDeadZoneInverse:
-    """The estimate phi = [b_r, q_r, b_l, q_l], the inverse u = phi^T psi(v) and its update."""
+    """The estimate phi = [b_r, q_r, b_l, q_l], the inverse u = phi^T psi(v) and its update.
+
+    One run's (``ops`` ``ONE_RUN``), or B runs' over a leading axis (``stacked``).
+    """
 
     def __init__(self, bounds: InverseBounds = InverseBounds()) -> None:
+        self.ops: Ops = ONE_RUN
         self.bounds = bounds
-        b_max = bounds.breakpoint_max
-        self._low = np.array([0.0, 1.0 / bounds.slope_max, -b_max, 1.0 / bounds.slope_max])
-        self._high = np.array([b_max, 1.0 / bounds.slope_min, 0.0, 1.0 / bounds.slope_min])
-        self.phi = np.zeros(4)
-        self.psi = np.zeros(4)
-        self.v_filtered = 0.0
-        self.blend = 0.5
+        self._setup()
+
+    @classmethod
+    def stacked(cls, inverses: Sequence[AdaptiveDeadZoneInverse]) -> AdaptiveDeadZoneInverse:
+        """B inverses as one, their estimates and filters as they are now."""
+        batch = cls.__new__(cls)
+        batch.ops = ops = Runs(len(inverses))
+        batch.bounds = tuple(inv.bounds for inv in inverses)
+        batch._setup()
+        batch.phi = ops.gather(inverses, attrgetter('phi'))
+        batch.psi = ops.gather(inverses, attrgetter('psi'))
+        batch.v_filtered = ops.gather(inverses, attrgetter('v_filtered'))
+        batch.blend = ops.gather(inverses, attrgetter('blend'))
+        return batch
+
+    def _setup(self) -> None:
+        """The projection's box and the update margin, from the bounds."""
+        ops = self.ops
+        self._low = ops.gather(self.bounds, lambda b: np.array(
+            [0.0, 1.0 / b.slope_max, -b.breakpoint_max, 1.0 / b.slope_max]))
+        self._high = ops.gather(self.bounds, lambda b: np.array(
+            [b.breakpoint_max, 1.0 / b.slope_min, 0.0, 1.0 / b.slope_min]))
+        self._margin = ops.gather(self.bounds, attrgetter('update_margin'))
+        self._holds = bool(np.any(np.greater(self._margin, 0.0)))
+        self._steps: Optional[InverseSteps] = None
+        self._steps_of: Tuple[Any, float] = (None, math.nan)
         self.reset()
 
     def reset(self) -> None:
         """Back to the initial estimate: breakpoints 0, slopes slope_max (q = 1/slope_max)."""
-        self.phi[:] = (0.0, self._low[1], 0.0, self._low[3])
-        self.psi[:] = 0.0
-        self.v_filtered = 0.0
-        self.blend = 0.5
+        ops, low = self.ops, self._low
+        self.phi = ops.array(4)
+        self.phi[..., 1] = low[..., 1]
+        self.phi[..., 3] = low[..., 3]
+        self.psi = ops.array(4)
+        self.v_filtered = ops.zeros()
+        self.blend = ops.zeros() + 0.5
 
     def finite(self) -> bool:
-        return bool(np.isfinite(self.phi).all() and math.isfinite(self.v_filtered))
+        return bool(np.isfinite(self.phi).all() and np.isfinite(self.v_filtered).all())
 
-    def command(self, v: float, gains: InverseGains, dt: float) -> float:
+    def _steps_for(self, gains: Any, dt: float) -> InverseSteps:
+        if self._steps_of[0] is not gains or self._steps_of[1] != dt:
+            self._steps = inverse_steps(gains, dt, self.ops)
+            self._steps_of = (gains, dt)
+        return self._steps
+
+    def command(self, v: Any, gains: Any, dt: float) -> Any:
         """u = phi^T psi(v): the input the estimated dead-zone turns into the output v."""
-        self.v_filtered += min(dt / gains.branch_filter, 1.0) * (v - self.v_filtered)
-        s = 0.5 * (1.0 + math.tanh(self.v_filtered / gains.smoothing))
+        ops, steps = self.ops, self._steps_for(gains, dt)
+        self.v_filtered = self.v_filtered + steps.filter_gain * (v - self.v_filtered)
+        s = 0.5 * (1.0 + ops.tanh(self.v_filtered / steps.smoothing))
         self.blend = s
         psi = self.psi
-        psi[0], psi[1], psi[2], psi[3] = s, s * v, 1.0 - s, (1.0 - s) * v
-        return float(np.dot(self.phi, psi))
+        psi[..., 0], psi[..., 1], psi[..., 2], psi[..., 3] = s, s * v, 1.0 - s, (1.0 - s) * v
+        return ops.dot(self.phi, psi)
 
-    def output_estimate(self, u: float) -> float:
+    def output_estimate(self, u: Any) -> Any:
         """D_hat(u): the output of the estimated dead-zone for the command u (for the observer)."""
-        b_r, q_r, b_l, q_l = self.phi
-        if u > b_r:
-            return (u - b_r) / q_r
-        if u < b_l:
-            return (u - b_l) / q_l
-        return 0.0
+        ops = self.ops
+        b_r, q_r, b_l, q_l = ops.components(self.phi)
+        return ops.where(u > b_r, (u - b_r) / q_r, ops.where(u < b_l, (u - b_l) / q_l, 0.0))
 
-    def update(self, r: float, gains: InverseGains, dt: float) -> None:
+    def update(self, r: Any, gains: Any, dt: float) -> None:
         """phi <- Proj(phi - dt Gamma r psi / n), psi of the last command (forward Euler).
 
         With ``update_margin`` > 0, phi is held while the last command's blend s is within
         (margin, 1 - margin): there the branch is not clear.
         """
-        margin = self.bounds.update_margin
-        if margin > 0.0 and margin < self.blend < 1.0 - margin:
-            return
-        scale = dt * r / (1.0 + (r / gains.normalization) ** 2)
-        step_b, step_q = scale * gains.rate_breakpoint, scale * gains.rate_slope
-        psi = self.psi
-        self.phi[0] -= step_b * psi[0]
-        self.phi[1] -= step_q * psi[1]
-        self.phi[2] -= step_b * psi[2]
-        self.phi[3] -= step_q * psi[3]
-        np.clip(self.phi, self._low, self._high, out=self.phi)
+        ops, steps = self.ops, self._steps_for(gains, dt)
+        scale = steps.dt * r / (1.0 + (r / steps.normalization) ** 2)
+        phi = self.phi - (ops.per_run(scale) * steps.rates) * self.psi
+        np.clip(phi, self._low, self._high, out=phi)
+        if self._holds:
+            margin, blend = self._margin, self.blend
+            hold = (margin > 0.0) & (margin < blend) & (blend < 1.0 - margin)
+            phi = ops.where_rows(hold, self.phi, phi)
+        self.phi = phi

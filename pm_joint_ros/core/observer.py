@@ -43,11 +43,14 @@ import math
 from collections import deque
 from dataclasses import dataclass
 from enum import Enum
-from typing import Deque, Dict, Optional, Tuple, Union
+from operator import attrgetter
+from typing import Any, Deque, Sequence, Tuple, Union
 
 import numpy as np
 
-from .control_law import AdaptiveController, ControlOutput, OracleInverse
+from .control_law import ControlLaw, ControlOutput, OracleInverse
+from .deadzone_inverse import Ops
+from .operations import ONE_RUN, Runs
 from .parameter_fields import check_fields, parameter
 from .reference import ReferenceSample
 from .safeguard import SafeguardedController
@@ -109,54 +112,83 @@ def observer_matrices(settings: ObserverSettings, period: float
 class ExtendedStateObserver:
     """z = [theta, theta', f] of the instant the newest measurement was taken.
 
-    It keeps the outputs applied since, to predict over the delay.
+    It keeps the outputs applied since, to predict over the delay. One run's (``ops``
+    ``ONE_RUN``), or B runs' of one delay over a leading axis (``stacked``).
     """
 
     def __init__(self, settings: ObserverSettings = ObserverSettings()) -> None:
-        self.settings = settings
+        self.ops: Ops = ONE_RUN
+        self.settings: Any = settings
+        self._setup(settings.delay)
+
+    @classmethod
+    def stacked(cls, observers: Sequence[ExtendedStateObserver]) -> ExtendedStateObserver:
+        """B observers of one delay as one, each as it is now."""
+        delays = {o.settings.delay for o in observers}
+        if len(delays) != 1:
+            raise ValueError('a batch of observers has one delay')
+        batch = cls.__new__(cls)
+        batch.ops = ops = Runs(len(observers))
+        batch.settings = tuple(o.settings for o in observers)
+        batch._setup(delays.pop())
+        batch.z = ops.gather(observers, attrgetter('z'))
+        batch.started = all(o.started for o in observers)
+        batch._outputs = deque(ops.gather(observers, lambda o: o._outputs[i])
+                               for i in range(batch._delay))
+        return batch
+
+    def _setup(self, delay: int) -> None:
+        self._delay = delay
+        self._deadband = self.ops.gather(self.settings, attrgetter('deadband'))
+        self._narrowed = bool(np.any(np.greater(self._deadband, 0.0)))
         self._period = 0.0
         self.reset()
 
     def reset(self) -> None:
-        self.z = np.zeros(3)
+        self.z = self.ops.array(3)
         self.started = False
         # outputs applied at the instants j .. k-1 (before the start: 0, the joint at rest)
-        self._outputs: Deque[float] = deque([0.0] * self.settings.delay)
+        self._outputs: Deque[Any] = deque([self.ops.zeros()] * self._delay)
 
     def finite(self) -> bool:
         return bool(np.isfinite(self.z).all())
 
     def _matrices(self, period: float) -> None:
         if period != self._period:
-            self._a, self._b, self._l = observer_matrices(self.settings, period)
+            self._a, self._b, self._l = self.ops.gather(
+                self.settings, lambda settings: observer_matrices(settings, period))
             self._period = period
 
-    def estimate(self, position: float, period: float) -> Tuple[float, float]:
+    def estimate(self, position: Any, period: float) -> Tuple[Any, Any]:
         """Correct with the angle measured now, then (theta, theta') predicted to now."""
+        ops = self.ops
         self._matrices(period)
-        z = self.z
         if not self.started:              # at rest at the first measured angle
-            z[:] = (position, 0.0, 0.0)
+            self.z = ops.array(3)
+            self.z[..., 0] = position
             self.started = True
-        innovation = position - z[0]
-        width = self.settings.deadband
-        if width > 0.0:
-            innovation = math.copysign(max(abs(innovation) - width, 0.0), innovation)
-        if innovation != 0.0:
-            z += self._l * innovation
+        z = self.z
+        innovation = position - ops.components(z)[0]
+        if self._narrowed:
+            width = self._deadband
+            innovation = ops.where(width > 0.0, ops.copysign(
+                ops.maximum(abs(innovation) - width, 0.0), innovation), innovation)
+        z = self.z = ops.where_rows(innovation != 0.0, z + self._l * ops.per_run(innovation), z)
         x = z
         for v in self._outputs:           # predict over the known delay
-            x = self._a @ x + self._b * v
-        return float(x[0]), float(x[1])
+            x = ops.matrix_vector(self._a, x) + self._b * ops.per_run(v)
+        angle, velocity = ops.components(x)[:2]
+        return angle, velocity
 
-    def advance(self, output: float) -> None:
+    def advance(self, output: Any) -> None:
         """The output intended for this instant: store it, move z on by one instant."""
+        ops = self.ops
         self._outputs.append(output)
         v = self._outputs.popleft()
-        self.z = self._a @ self.z + self._b * v
+        self.z = ops.matrix_vector(self._a, self.z) + self._b * ops.per_run(v)
 
 
-Law = Union[AdaptiveController, OracleInverse, SafeguardedController]
+Law = Union[ControlLaw, OracleInverse, SafeguardedController]
 
 
 class MissingVelocity(ValueError):
@@ -169,10 +201,11 @@ class StateEstimatingController:
     With the observer the law receives the observer's angle and velocity predicted to the
     present; the observer is driven by the output the law expects for its command: the
     estimated dead-zone's ``D_hat(u)`` (adaptive_inverse), the true ``D(u)`` (the oracle), else
-    the intended output ``(u_dc + u_dr) sigma``.
+    the intended output ``(u_dc + u_dr) sigma``. One run's, or B runs' (``stacked``).
     """
 
     def __init__(self, law: Law, settings: ObserverSettings = ObserverSettings()) -> None:
+        self.ops: Ops = ONE_RUN
         self.law = law
         self.observer = ExtendedStateObserver(settings) \
             if settings.velocity_source == VelocitySource.OBSERVER.value else None
@@ -182,24 +215,39 @@ class StateEstimatingController:
         # and the breakpoints ratchet outward on a plant with a restoring spring)
         self.intended = ExtendedStateObserver(settings) \
             if self.observer is not None and settings.inverse_from_intended \
-            and getattr(law, 'inverse', None) is not None else None
+            and getattr(law, 'deadzone_inverse', None) is not None else None
+
+    @classmethod
+    def stacked(cls, controllers: Sequence[StateEstimatingController], law: Law
+                ) -> StateEstimatingController:
+        """B controllers as one, around ``law``: their laws as one (``ControlLaw.stacked``)."""
+        first = controllers[0]
+        batch = cls.__new__(cls)
+        batch.ops = Runs(len(controllers))
+        batch.law = law
+        batch.observer = None if first.observer is None else \
+            ExtendedStateObserver.stacked([c.observer for c in controllers])
+        batch.intended = None if first.intended is None else \
+            ExtendedStateObserver.stacked([c.intended for c in controllers])
+        return batch
 
     @property
     def needs_velocity(self) -> bool:
         """Whether a state must carry a velocity (velocity_source measured)."""
         return self.observer is None
 
-    def norms(self) -> Dict[str, Optional[float]]:
+    def norms(self) -> Any:
         return self.law.norms()
 
     def reset(self) -> None:
+        """Everything back to its start: the law's adaptive state and the observers."""
+        self.law.reset()
         if self.observer is not None:
             self.observer.reset()
         if self.intended is not None:
             self.intended.reset()
 
-    def step(self, y1: float, y2: Optional[float], ref: ReferenceSample,
-             dt: float) -> ControlOutput:
+    def step(self, y1: Any, y2: Any, ref: ReferenceSample, dt: float) -> ControlOutput:
         if self.observer is None:
             if y2 is None:
                 raise MissingVelocity('the state has no velocity and velocity_source is '
@@ -210,10 +258,11 @@ class StateEstimatingController:
             out = self.law.step(position, velocity, ref, dt)
         else:
             p2, v2 = self.intended.estimate(y1, dt)
-            k = self.law.gains.k
+            k = self.law.coefficients(dt).k
             out = self.law.step(position, velocity, ref, dt,
                                 k * (p2 - ref.position) + v2 - ref.velocity)
-            self.intended.advance((out.u_dc + out.u_dr) * out.sigma)
-        v = out.v_hat if math.isfinite(out.v_hat) else (out.u_dc + out.u_dr) * out.sigma
-        self.observer.advance(v)
+        intended = (out.u_dc + out.u_dr) * out.sigma
+        if self.intended is not None:
+            self.intended.advance(intended)
+        self.observer.advance(self.ops.where(self.ops.isfinite(out.v_hat), out.v_hat, intended))
         return out

@@ -27,7 +27,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Dict, Mapping, Sequence, Tuple
 
-from .control_law import PRESETS, AdaptiveController, Gains, Law, LawLimits, NetworkStructure
+from .control_law import (PRESETS, ControlLaw, Gains, Law, LawLimits, NetworkStructure,
+                          OracleInverse)
 from .deadzone import Actuator, DeadZone
 from .deadzone_inverse import InverseBounds
 from .model import Disturbance, MusclePair, NormalizedPlant, PhysicalPlant
@@ -147,13 +148,18 @@ def build_gains(values: Mapping[str, Value]) -> Gains:
     return build(Gains, values)
 
 
-def build_controller(values: Mapping[str, Value]) -> AdaptiveController:
+def build_controller(values: Mapping[str, Value]) -> ControlLaw:
     """The control law alone, fed the state as given (see build_estimating_controller)."""
-    return AdaptiveController(gains=build_gains(values),
-                              structure=build(NetworkStructure, values),
-                              law=Law(build_controller_options(values).law),
-                              inverse_bounds=build(InverseBounds, values),
-                              limits=build(LawLimits, values))
+    return ControlLaw(gains=build_gains(values), structure=build(NetworkStructure, values),
+                      law=Law(build_controller_options(values).law),
+                      inverse_bounds=build(InverseBounds, values), limits=build(LawLimits, values))
+
+
+def build_oracle(values: Mapping[str, Value], deadzone: DeadZone) -> OracleInverse:
+    """``nn_no_compensator`` with these gains and limits, then the exact inverse of deadzone."""
+    return OracleInverse(deadzone, gains=build_gains(values),
+                         structure=build(NetworkStructure, values),
+                         limits=build(LawLimits, values))
 
 
 def build_estimating_controller(values: Mapping[str, Value], law) -> StateEstimatingController:

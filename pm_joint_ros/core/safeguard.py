@@ -20,37 +20,39 @@ to their initial values and the ``pd`` law, which has no state to lose, gives th
 from __future__ import annotations
 
 import math
-from typing import Optional
+from typing import Any, Dict, Optional
 
-from .control_law import AdaptiveController, ControlOutput, Gains, Law
+from .control_law import ControlLaw, ControlOutput, Law, StepCoefficients
 from .deadzone_inverse import AdaptiveDeadZoneInverse
 from .reference import ReferenceSample
 
 
 class SafeguardedController:
-    """An AdaptiveController whose every command is finite; counts the resets it needed."""
+    """A ControlLaw whose every command is finite; counts the resets it needed."""
 
-    def __init__(self, adaptive: AdaptiveController) -> None:
+    def __init__(self, adaptive: ControlLaw) -> None:
         self.adaptive = adaptive
         self.numeric_resets = 0
 
     @property
-    def gains(self) -> Gains:
-        return self.adaptive.gains
+    def deadzone_inverse(self) -> Optional[AdaptiveDeadZoneInverse]:
+        return self.adaptive.deadzone_inverse
 
-    @property
-    def inverse(self) -> Optional[AdaptiveDeadZoneInverse]:
-        return self.adaptive.inverse
+    def coefficients(self, dt: float) -> StepCoefficients:
+        return self.adaptive.coefficients(dt)
 
-    def norms(self):
+    def norms(self) -> Dict[str, Optional[float]]:
         return self.adaptive.norms()
 
+    def reset(self) -> None:
+        self.adaptive.reset()
+
     def step(self, y1: float, y2: float, ref: ReferenceSample, dt: float,
-             r_inverse: Optional[float] = None) -> ControlOutput:
+             r_inverse: Any = None) -> ControlOutput:
         out = self.adaptive.step(y1, y2, ref, dt, r_inverse)
         if math.isfinite(out.u) and self.adaptive.weights_finite():
             return out
         self.adaptive.reset()
         self.numeric_resets += 1
-        return AdaptiveController(gains=self.adaptive.gains, structure=self.adaptive.structure,
-                                  law=Law.PD, limits=self.adaptive.limits).step(y1, y2, ref, dt)
+        return ControlLaw(gains=self.adaptive.gains, structure=self.adaptive.structure,
+                          law=Law.PD, limits=self.adaptive.limits).step(y1, y2, ref, dt)

@@ -14,7 +14,7 @@
 
 """Closed-loop simulation: controller sampled at a fixed rate, actuator output held (ZOH).
 
-The ROS nodes call the very same step functions (``AdaptiveController.step``,
+The ROS nodes call the very same step functions (``ControlLaw.step``,
 ``Actuator.output``, ``model.advance``) at the same instants, so a lockstep SIL run
 reproduces this simulation.
 
@@ -29,7 +29,7 @@ from typing import Dict, Optional, Union
 
 import numpy as np
 
-from .control_law import AdaptiveController, OracleInverse
+from .control_law import ControlLaw, OracleInverse
 from .deadzone import Actuator
 from .metrics import compute_metrics
 from .model import PhysicalPlant, Plant, State, advance
@@ -37,7 +37,7 @@ from .observer import StateEstimatingController
 from .reference import Reference
 from .sensor import Sensor, SensorModel
 
-Controller = Union[AdaptiveController, OracleInverse, StateEstimatingController]
+Controller = Union[ControlLaw, OracleInverse, StateEstimatingController]
 
 DIVERGENCE_LIMIT = 1e6   # |state|, |u| or a weight norm beyond this counts as diverged
 

@@ -22,11 +22,11 @@ from __future__ import annotations
 import dataclasses
 from typing import Dict, Mapping, Optional, Tuple
 
-from .control_law import PRESETS, AdaptiveController, Law, OracleInverse
+from .control_law import PRESETS, Law
 from .metrics import COMPENSATION_KEYS, METRIC_KEYS, compensation_metrics
 from .parameter_fields import Value
 from .parameters import (ParameterError, build_controller, build_estimating_controller,
-                         build_plant, build_reference)
+                         build_oracle, build_plant, build_reference)
 from .scenarios import Scenario
 from .simulation import SimulationResult, simulate
 
@@ -68,10 +68,9 @@ def controller_for(scenario: Scenario, name: str,
     law, preset = PRESET_CONTROLLERS[name]
     values = {**scenario.controller, **dataclasses.asdict(PRESETS[preset]), 'law': law.value,
               'preset': preset, **overrides}
-    controller: AdaptiveController = build_controller(values)
-    if name.startswith(ORACLE):
-        controller = OracleInverse(controller, build_plant(scenario.plant).actuator.deadzone)
-    return build_estimating_controller(values, controller)
+    law = build_oracle(values, build_plant(scenario.plant).actuator.deadzone) \
+        if name.startswith(ORACLE) else build_controller(values)
+    return build_estimating_controller(values, law)
 
 
 def row_name(scenario: Scenario, name: str) -> str:

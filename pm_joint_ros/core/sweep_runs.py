@@ -30,7 +30,7 @@ from typing import Any, Callable, Dict, Hashable, Iterator, List, Optional, Sequ
 
 import numpy as np
 
-from .batch import batch_key, simulate_batch
+from .batch.simulation import batch_key, simulate_batch
 from .parameters import build_plant, build_reference
 from .scenarios import Scenario
 from .simulation import SimulationResult

@@ -136,7 +136,6 @@ class ControllerNode(Node):
         self.get_logger().info('parameters updated')
 
     def on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        self.adaptive.reset()
         self.controller.reset()
         self.counters['resets'] += 1
         response.success = True

@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 from pm_joint_ros import study
-from pm_joint_ros.core.control_law import AdaptiveController, Gains, LawLimits
+from pm_joint_ros.core.control_law import ControlLaw, Gains, LawLimits
 from pm_joint_ros.core.observer import MissingVelocity, ObserverSettings, StateEstimatingController
 from pm_joint_ros.core.reference import ReferenceSample
 from pm_joint_ros.core.sensor import Sensor, SensorModel
@@ -64,19 +64,35 @@ def test_the_angle_noise_is_seeded():
 
 
 def test_a_law_told_measured_refuses_a_state_without_velocity():
-    controller = StateEstimatingController(AdaptiveController())
+    controller = StateEstimatingController(ControlLaw())
     with pytest.raises(MissingVelocity, match="no velocity and velocity_source is 'measured'"):
         controller.step(0.1, None, ReferenceSample(0.0, 0.0, 0.0), 1e-3)
-    observed = StateEstimatingController(AdaptiveController(),
+    observed = StateEstimatingController(ControlLaw(),
                                          ObserverSettings(velocity_source='observer'))
     assert math.isfinite(observed.step(0.1, None, ReferenceSample(0.0, 0.0, 0.0), 1e-3).u)
+
+
+def test_one_reset_puts_back_the_weights_zeta_the_inverse_and_both_observers(scenarios):
+    scenario = scenarios['case1_encoder']
+    values = {'observer_inverse_from_intended': True}
+    used = study.controller_for(scenario, 'adaptive_inverse:inverse_observer', values)
+    fresh = study.controller_for(scenario, 'adaptive_inverse:inverse_observer', values)
+    for k in range(200):
+        used.step(0.01 * k, None, ReferenceSample(0.0, 0.0, 0.0), 1e-3)
+    assert used.law.zeta > 0.0 and used.observer.started and used.intended.started
+    used.reset()
+    law, start = used.law, fresh.law
+    assert law.zeta == 0.0 and np.array_equal(law.v_a, start.v_a)
+    assert np.array_equal(law.deadzone_inverse.phi, start.deadzone_inverse.phi)
+    for observer in (used.observer, used.intended):
+        assert not observer.started and not observer.z.any()
 
 
 def test_a_clipped_command_scales_every_gradient_by_the_part_the_valve_passes():
     gains = Gains(leak_va=0.0, leak_zeta=0.0)
     ref = ReferenceSample(0.0, 0.0, 0.0)
-    free = AdaptiveController(gains=gains)
-    limited = AdaptiveController(gains=gains, limits=LawLimits(command_limit=12.0))
+    free = ControlLaw(gains=gains)
+    limited = ControlLaw(gains=gains, limits=LawLimits(command_limit=12.0))
     out_free, out = free.step(1.0, 0.0, ref, 1e-3), limited.step(1.0, 0.0, ref, 1e-3)
     assert abs(out_free.u) > 12.0 and out.u == math.copysign(12.0, out_free.u)
     assert out.sigma == pytest.approx(12.0 / abs(out_free.u))

@@ -28,9 +28,9 @@ import numpy as np
 import pytest
 
 from pm_joint_ros.core import sweep_runs
-from pm_joint_ros.core.batch import (BATCH_KEYS, batch_compatible, batch_key, simulate_batch,
-                                     unbatchable)
-from pm_joint_ros.core.control_law import AdaptiveController
+from pm_joint_ros.core.batch.simulation import (BATCH_KEYS, batch_compatible, batch_key,
+                                                simulate_batch, unbatchable)
+from pm_joint_ros.core.control_law import ControlLaw
 from pm_joint_ros.core.observer import StateEstimatingController
 from pm_joint_ros.core.parameters import build_plant, build_reference
 from pm_joint_ros.core.safeguard import SafeguardedController
@@ -161,7 +161,7 @@ def test_unbatchable_names_what_is_not_batched_and_keys_separate_what_cannot_sha
     measured = controller_for(scenario, 'adaptive_inverse:inverse_observer',
                               {'velocity_source': 'measured'})
     assert 'no velocity sensor' in unbatchable(setup, measured)
-    law = AdaptiveController()
+    law = ControlLaw()
     assert 'StateEstimatingController' in unbatchable(setup, law)
     assert 'SafeguardedController' in unbatchable(
         setup, StateEstimatingController(SafeguardedController(law)))

@@ -26,7 +26,7 @@ import math
 import pytest
 
 from pm_joint_ros import study
-from pm_joint_ros.core.control_law import PRESETS, AdaptiveController, Law
+from pm_joint_ros.core.control_law import PRESETS, ControlLaw, Law
 from pm_joint_ros.core.deadzone import DeadZone
 from pm_joint_ros.core.deadzone_inverse import (AdaptiveDeadZoneInverse, InverseBounds,
                                                 InverseGains)
@@ -79,7 +79,7 @@ def test_projection_keeps_every_estimate_in_the_prior_box():
 
 
 def test_adaptive_inverse_reports_u_dl_so_that_10_holds():
-    c = AdaptiveController(PRESETS['inverse'], law=Law.ADAPTIVE_INVERSE)
+    c = ControlLaw(PRESETS['inverse'], law=Law.ADAPTIVE_INVERSE)
     out = c.step(0.5, -0.2, ReferenceSample(0.3, 0.1, -0.4), 1e-3)
     assert out.u == pytest.approx(out.u_dc - out.u_dl + out.u_dr)     # (10)
     assert out.u_dl != 0.0 and math.isfinite(out.u)

@@ -18,7 +18,7 @@ import math
 import numpy as np
 import pytest
 
-from pm_joint_ros.core.control_law import (PRESETS, AdaptiveController, Gains, Law,
+from pm_joint_ros.core.control_law import (PRESETS, ControlLaw, Gains, Law,
                                            NetworkStructure, OracleInverse)
 from pm_joint_ros.core.deadzone import DeadZone
 from pm_joint_ros.core.network import sigmoid
@@ -49,8 +49,7 @@ def sigma(z):
 
 def small(law=Law.ADAPTIVE_NN, gains=PRESETS['default']):
     """n = 1, m = 1 with the paper's constant weights: W = 0.1, V = -0.1."""
-    return AdaptiveController(gains, NetworkStructure(hidden_dynamics=1, hidden_compensator=1),
-                              law)
+    return ControlLaw(gains, NetworkStructure(hidden_dynamics=1, hidden_compensator=1), law)
 
 
 def test_filtered_error_and_yd():
@@ -120,14 +119,14 @@ def test_one_step_of_each_weight_law():
 
 
 def test_shapes_of_every_array_with_the_papers_sizes():
-    c = AdaptiveController()
+    c = ControlLaw()
     c.step(Y1, Y2, REF, DT)
     assert c.w_a.shape == (3, 11) and c.v_a.shape == (12,)
     assert c.w_b.shape == (5, 21) and c.v_b.shape == (22,)
 
 
 def test_the_input_weights_of_nn1_never_adapt():
-    c = AdaptiveController()
+    c = ControlLaw()
     before = c.w_a.copy()
     for _ in range(10):
         c.step(Y1, Y2, REF, DT)
@@ -158,7 +157,7 @@ def test_default_preset_differs_from_the_paper_only_in_alpha_and_leakages():
 
 
 def test_constant_initialization_makes_all_hidden_units_identical():
-    c = AdaptiveController()
+    c = ControlLaw()
     for _ in range(100):
         c.step(Y1, Y2, REF, DT)
     assert np.allclose(c.w_b, c.w_b[:, :1]) and np.allclose(c.v_b[:-1], c.v_b[0])
@@ -166,13 +165,13 @@ def test_constant_initialization_makes_all_hidden_units_identical():
 
 def test_random_initialization_is_seeded_and_breaks_symmetry():
     structure = NetworkStructure(initialization='random', seed=7, initial_input_weight=0.5)
-    first, again = AdaptiveController(structure=structure), AdaptiveController(structure=structure)
+    first, again = ControlLaw(structure=structure), ControlLaw(structure=structure)
     assert np.array_equal(first.w_b, again.w_b)
     assert np.unique(first.w_b[0]).size == 21 and np.max(np.abs(first.w_b)) <= 0.5
 
 
 def test_reset_restores_the_initial_weights():
-    c = AdaptiveController()
+    c = ControlLaw()
     for _ in range(10):
         c.step(Y1, Y2, REF, DT)
     c.reset()
@@ -181,7 +180,7 @@ def test_reset_restores_the_initial_weights():
 
 def test_oracle_sends_the_exact_inverse_of_the_true_dead_zone():
     dz = DeadZone(-3.0, 4.0)
-    oracle = OracleInverse(small(Law.NN_NO_COMPENSATOR), dz)
+    oracle = OracleInverse(dz, structure=NetworkStructure(hidden_dynamics=1, hidden_compensator=1))
     desired = small(Law.NN_NO_COMPENSATOR).step(Y1, Y2, REF, DT).u
     out = oracle.step(Y1, Y2, REF, DT)
     assert dz.output(out.u) == pytest.approx(desired)
@@ -189,7 +188,7 @@ def test_oracle_sends_the_exact_inverse_of_the_true_dead_zone():
 
 def test_the_in_place_update_equals_the_matrix_form_of_17_and_18():
     structure = NetworkStructure(initialization='random', seed=3, initial_input_weight=0.8)
-    c = AdaptiveController(structure=structure)
+    c = ControlLaw(structure=structure)
     c.v_b = np.random.default_rng(4).uniform(-1, 1, 22)
     c.zeta = 0.3
     g = c.gains

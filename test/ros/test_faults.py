@@ -27,7 +27,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from pm_joint_ros.ros.controller import ControllerNode
-from pm_joint_ros.core.control_law import AdaptiveController
+from pm_joint_ros.core.control_law import ControlLaw
 from pm_joint_ros.core.reference import ReferenceSample
 from pm_joint_ros.core.safeguard import SafeguardedController
 from pm_joint_ros.ros.interface import joint_state
@@ -186,7 +186,7 @@ def test_without_valid_state_the_controller_publishes_0_V_once_and_resumes(domai
 
 
 def test_the_safeguard_resets_non_finite_weights_and_uses_pd_for_that_step():
-    law = AdaptiveController()
+    law = ControlLaw()
     law.v_a[3] = math.nan
     guard = SafeguardedController(law)
     ref = ReferenceSample(0.3, 0.1, -0.4)

@@ -18,11 +18,11 @@ Every loop a study or a sweep builds: each law (``adaptive_nn``, ``pd``, ``nn_no
 ``adaptive_inverse``, the oracle) with any preset, a command limit, the observer; the normalized
 and the physical plant, the valve limit, the dead-zone; the exact sensor or one with noise,
 quantization and delay. ``simulate_batch`` is ``simulate``'s loop over B runs: the plant,
-actuator and sensor of ``batch_plant``, the controller of ``batch_law``, the scalar RK4
-integrator (``model.advance``) and the scalar metrics. Each class does its scalar class's
-operations in the same order on arrays (``batch_ops``: dot products through stacked
-``np.matmul``, ``math`` per element, Python's ``min``/``max``), so each run's trace and metrics
-equal its scalar ``simulate`` bit for bit; a test holds them so for every law.
+actuator and sensor of ``batch.plant``, the controller's own classes stacked over the runs
+(``stacked_controller``: the law, inverse, observer and estimating wrapper are one code for one
+run and for B, over ``operations.Runs``), the scalar RK4 integrator (``model.advance``) and the
+scalar metrics. Each run's trace and metrics equal its scalar ``simulate`` bit for bit; a test
+holds them so for every law.
 
 Loops share a batch when their ``batch_key`` is equal: the same control period and RK4 step
 count, plant form, law, network sizes and observer delay (the shapes and the branches of the
@@ -37,16 +37,15 @@ from typing import Hashable, List, Optional, Sequence
 
 import numpy as np
 
-from .batch_law import BatchEstimating
-from .batch_ops import column
-from .batch_plant import BatchActuator, BatchSensor, batch_plant
-from .control_law import AdaptiveController, OracleInverse
-from .model import NormalizedPlant, PhysicalPlant, advance, substeps
-from .observer import StateEstimatingController
-from .reference import Reference
-from .safeguard import SafeguardedController
-from .simulation import (DIVERGENCE_LIMIT, PlantSetup, SimulationResult, control_instant,
-                         period_ns, run_metrics)
+from ..control_law import ControlLaw, OracleInverse
+from ..model import NormalizedPlant, PhysicalPlant, advance, substeps
+from ..observer import StateEstimatingController
+from ..operations import column
+from ..reference import Reference, ReferenceSample
+from ..safeguard import SafeguardedController
+from ..simulation import (DIVERGENCE_LIMIT, PlantSetup, SimulationResult, control_instant,
+                          period_ns, run_metrics)
+from .plant import BatchActuator, BatchDeadZone, BatchSensor, batch_plant
 
 BATCH_KEYS = ('t', 'e1', 'u', 'v', 'u_dl')     # what the metrics and the compensation use
 
@@ -59,8 +58,8 @@ def unbatchable(setup: PlantSetup, controller) -> Optional[str]:
     if isinstance(law, SafeguardedController):
         return "the nodes' SafeguardedController (its reset and PD step are not batched)"
     if isinstance(law, OracleInverse):
-        law = law.controller
-    if not isinstance(law, AdaptiveController):
+        law = law.law
+    if not isinstance(law, ControlLaw):
         return f'an unknown law {type(law).__name__}'
     if not isinstance(setup.plant, (NormalizedPlant, PhysicalPlant)):
         return f'an unknown plant {type(setup.plant).__name__}'
@@ -79,11 +78,11 @@ def batch_key(setup: PlantSetup, controller, control_rate: float) -> Optional[Ha
     if not batchable(setup, controller):
         return None
     law = controller.law
-    adaptive: AdaptiveController = law.controller if isinstance(law, OracleInverse) else law
+    adaptive: ControlLaw = law.law if isinstance(law, OracleInverse) else law
     period = period_ns(control_rate)
     observer = controller.observer
     return (period, substeps(period / 1e9, setup.integration_step),
-            isinstance(setup.plant, PhysicalPlant), isinstance(law, OracleInverse), adaptive.law,
+            isinstance(setup.plant, PhysicalPlant), isinstance(law, OracleInverse), adaptive.kind,
             adaptive.structure.hidden_dynamics, adaptive.structure.hidden_compensator,
             None if observer is None else observer.settings.delay,
             controller.intended is not None)
@@ -94,6 +93,17 @@ def batch_compatible(setups: Sequence[PlantSetup], controllers: Sequence,
     """Whether ``simulate_batch`` can run these loops together: one batch key, not None."""
     keys = {batch_key(s, c, control_rate) for s, c in zip(setups, controllers)}
     return len(keys) == 1 and None not in keys
+
+
+def stacked_controller(controllers: Sequence[StateEstimatingController]
+                       ) -> StateEstimatingController:
+    """The B controllers as one, over ``operations.Runs`` (they must be batch compatible)."""
+    laws = [c.law for c in controllers]
+    if isinstance(laws[0], OracleInverse):
+        law = OracleInverse.stacked(laws, BatchDeadZone([o.deadzone for o in laws]))
+    else:
+        law = ControlLaw.stacked(laws, estimate_output=controllers[0].observer is not None)
+    return StateEstimatingController.stacked(controllers, law)
 
 
 def within(limit: float, *row) -> np.ndarray:
@@ -127,7 +137,7 @@ def simulate_batch(setups: Sequence[PlantSetup], controllers: Sequence,
     plant = batch_plant([s.plant for s in setups])
     actuator = BatchActuator([s.actuator for s in setups])
     sensor = BatchSensor([s.sensor for s in setups])
-    controller = BatchEstimating(controllers, dt)
+    controller = stacked_controller(controllers)
     max_step = setups[0].integration_step
     y1, y2 = column(s.initial_state[0] for s in setups), column(s.initial_state[1] for s in setups)
     trace = {key: np.zeros((steps, batch)) for key in BATCH_KEYS}
@@ -140,9 +150,9 @@ def simulate_batch(setups: Sequence[PlantSetup], controllers: Sequence,
         for k in range(steps):
             t = control_instant(k, period)
             ref = references[0].sample(t) if same_reference \
-                else tuple(column(x) for x in zip(*(r.sample(t) for r in references)))
+                else ReferenceSample(*(column(x) for x in zip(*(r.sample(t) for r in references))))
             measured, velocity = sensor.measure(k, y1, y2)
-            out = controller.step(measured, velocity, ref)
+            out = controller.step(measured, velocity, ref, dt)
             v = actuator.output(out.u)
             e1 = y1 - ref[0]
             ok = within(divergence_limit, t, y1, y2, ref[0], ref[1], e1, out.u, v, out.r,

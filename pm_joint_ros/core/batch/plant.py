@@ -15,7 +15,7 @@
 """The plant node's side of B closed loops: plants, actuators and sensors as arrays of B runs.
 
 Each class holds one value per run of its scalar class's fields and computes, per run, what the
-scalar method computes, operation for operation (``batch_ops`` for what numpy does otherwise).
+scalar method computes, operation for operation (``operations`` for what numpy does otherwise).
 Where a scalar method is plain arithmetic on its fields it is the batch's method itself
 (``NormalizedPlant.acceleration``, ``PhysicalPlant.pressures`` and ``.acceleration``,
 ``MusclePair.force_factor``), and the plants go through the scalar RK4 integrator itself
@@ -30,10 +30,10 @@ from typing import List, Sequence, Tuple, Union
 
 import numpy as np
 
-from .batch_ops import column, each, py_max, py_min
-from .deadzone import Actuator
-from .model import Disturbance, MusclePair, NormalizedPlant, PhysicalPlant, Plant
-from .sensor import SensorModel
+from ..deadzone import Actuator
+from ..model import Disturbance, MusclePair, NormalizedPlant, PhysicalPlant, Plant
+from ..operations import column, each, py_max, py_min
+from ..sensor import SensorModel
 
 
 def fields(items: Sequence, *names: str) -> List[np.ndarray]:

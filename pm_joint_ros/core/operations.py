@@ -1,0 +1,229 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The arithmetic the controller's classes are written over: one run, or B runs at once.
+
+The law (control_law.py), the dead-zone inverse (deadzone_inverse.py), the observer and the
+estimating wrapper (observer.py) are each written once over an ``ops`` object: ``ONE_RUN``
+(floats and the small arrays of one run: what the nodes and ``simulate`` use) or ``Runs(B)``
+(the same fields with a leading axis of B runs: what ``batch.simulate_batch`` uses). Arrays are
+indexed from their last axis (``x[..., j]``), so one body serves both shapes.
+
+``Runs`` gives every run the bits ``ONE_RUN`` gives it. Elementwise ``+ - * /``, ``sqrt``,
+``copysign`` and comparisons are exact on arrays; these are not, and are done as the one run
+does them: Python's ``max``/``min`` (which keep the first argument on a tie, so the sign of a
+zero), ``math`` functions (numpy's ``sin``, ``cos``, ``tanh`` differ in the last bit on some
+inputs) and dot products (``np.dot`` is BLAS; stacked ``np.matmul`` calls the same routine per
+run, einsum and explicit sums do not).
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Callable, Iterable, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+
+def column(values: Iterable[float]) -> np.ndarray:
+    """One value per run, as an array of floats."""
+    return np.array(list(values), dtype=float)
+
+
+def py_max(a, b) -> np.ndarray:
+    """``max(a, b)`` per run: b only where b > a (a NaN a stays)."""
+    return np.where(b > a, b, a)
+
+
+def py_min(a, b) -> np.ndarray:
+    """``min(a, b)`` per run: b only where b < a."""
+    return np.where(b < a, b, a)
+
+
+def each(function: Callable[[float], float], x: np.ndarray) -> np.ndarray:
+    """``function`` (of ``math``) per element."""
+    return np.fromiter(map(function, x.tolist()), float, x.size)
+
+
+def dot_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per run the ``np.dot`` of two vectors, (B, k) with (B, k)."""
+    return np.matmul(a[:, None, :], b[:, :, None])[:, 0, 0]
+
+
+def saturation(u: float, low: float, high: float) -> Tuple[float, float]:
+    """(clip(u, low, high), sigma): sigma = clipped / u, the anti-windup scale (1 inside)."""
+    if u > high:
+        return high, high / u
+    if u < low:
+        return low, low / u
+    return u, 1.0
+
+
+class OneRun:
+    """The operations of one run: floats, ``math``, ``np.dot``."""
+
+    size = None
+    sqrt = staticmethod(math.sqrt)
+    tanh = staticmethod(math.tanh)
+    copysign = staticmethod(math.copysign)
+    isfinite = staticmethod(math.isfinite)
+    maximum = staticmethod(max)
+    minimum = staticmethod(min)
+    saturation = staticmethod(saturation)
+
+    @staticmethod
+    def gather(items: Any, value: Callable[[Any], Any]) -> Any:
+        """``value`` of the run's item (a gain, a setting)."""
+        return value(items)
+
+    @staticmethod
+    def per_run(x: Any, axes: int = 1) -> Any:
+        """A value of the run, to multiply an array of the run with."""
+        return x
+
+    @staticmethod
+    def array(*shape: int, fill: float = 0.0) -> np.ndarray:
+        """An array of the run's shape ``shape``."""
+        return np.full(shape, fill)
+
+    @staticmethod
+    def zeros() -> float:
+        """One number per run, zero."""
+        return 0.0
+
+    @staticmethod
+    def where(condition: bool, a: Any, b: Any) -> Any:
+        """a where the condition holds, else b."""
+        return a if condition else b
+
+    where_rows = where
+
+    @staticmethod
+    def dot(a: np.ndarray, b: np.ndarray) -> float:
+        """The dot product of two vectors."""
+        return float(np.dot(a, b))
+
+    @staticmethod
+    def norm(a: np.ndarray) -> float:
+        """The Frobenius norm."""
+        return math.sqrt(float(np.vdot(a, a)))
+
+    @staticmethod
+    def vector_matrix(x: np.ndarray, a: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """x^T a, into ``out``."""
+        return np.dot(x, a, out=out)
+
+    @staticmethod
+    def matrix_vector(a: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """a x."""
+        return a @ x
+
+    @staticmethod
+    def components(x: np.ndarray) -> List[float]:
+        """The entries of a vector, to unpack."""
+        return x.tolist()
+
+    @staticmethod
+    def each_run(function: Callable[..., Any], *values: Any) -> Any:
+        """``function`` of the run's values."""
+        return function(*values)
+
+
+ONE_RUN = OneRun()
+
+
+class Runs:
+    """The operations of B runs over a leading axis, each run's bits those of ``OneRun``."""
+
+    sqrt = staticmethod(np.sqrt)
+    copysign = staticmethod(np.copysign)
+    isfinite = staticmethod(np.isfinite)
+    maximum = staticmethod(py_max)
+    minimum = staticmethod(py_min)
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+
+    @staticmethod
+    def tanh(x: np.ndarray) -> np.ndarray:
+        return each(math.tanh, x)
+
+    @staticmethod
+    def saturation(u: np.ndarray, low: np.ndarray, high: np.ndarray
+                   ) -> Tuple[np.ndarray, np.ndarray]:
+        """``saturation`` per run; low, high +-inf for a run without a limit."""
+        above, below = u > high, u < low
+        return (np.where(above, high, np.where(below, low, u)),
+                np.where(above, high / u, np.where(below, low / u, 1.0)))
+
+    @staticmethod
+    def gather(items: Sequence, value: Callable[[Any], Any]) -> Any:
+        """``value`` of each run's item, stacked (a tuple of arrays for a tuple value)."""
+        values: List = [value(item) for item in items]
+        if isinstance(values[0], tuple):
+            parts = [np.stack(part) for part in zip(*values)]
+            return type(values[0])(*parts) if hasattr(values[0], '_fields') else tuple(parts)
+        return np.stack(values) if isinstance(values[0], np.ndarray) else column(values)
+
+    @staticmethod
+    def ranges(ranges: Sequence[Optional[Tuple[float, float]]]
+               ) -> Optional[Tuple[np.ndarray, np.ndarray]]:
+        """(low, high) of each run's range, (-inf, inf) for none; None if no run has one."""
+        if all(r is None for r in ranges):
+            return None
+        full = [r or (-math.inf, math.inf) for r in ranges]
+        return column(low for low, _ in full), column(high for _, high in full)
+
+    @staticmethod
+    def per_run(x: np.ndarray, axes: int = 1) -> np.ndarray:
+        """One value per run, to multiply arrays of ``axes`` more axes with."""
+        return x.reshape(x.shape + (1,) * axes)
+
+    def array(self, *shape: int, fill: float = 0.0) -> np.ndarray:
+        return np.full((self.size,) + shape, fill)
+
+    def zeros(self) -> np.ndarray:
+        return np.zeros(self.size)
+
+    where = staticmethod(np.where)
+
+    @staticmethod
+    def where_rows(condition: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Row a where the run's condition holds, else row b."""
+        return np.where(condition[:, None], a, b)
+
+    dot = staticmethod(dot_rows)
+
+    @staticmethod
+    def norm(a: np.ndarray) -> np.ndarray:
+        flat = a.reshape(len(a), -1)
+        return np.sqrt(dot_rows(flat, flat))
+
+    @staticmethod
+    def vector_matrix(x: np.ndarray, a: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Per run x^T a, (B, k) with (B, k, n): (B, n); ``out`` is not used."""
+        return np.matmul(x[:, None, :], a)[:, 0, :]
+
+    @staticmethod
+    def matrix_vector(a: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """Per run a x, (B, n, k) with (B, k): (B, n)."""
+        return np.matmul(a, x[:, :, None])[:, :, 0]
+
+    @staticmethod
+    def components(x: np.ndarray) -> np.ndarray:
+        return x.T
+
+    @staticmethod
+    def each_run(function: Callable[..., Any], *values: np.ndarray) -> List:
+        """``function`` of each run's values: a list of B results."""
+        return [function(*row) for row in zip(*values)]
