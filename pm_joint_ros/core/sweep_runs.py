@@ -205,11 +205,3 @@ def summarize(uset: UncertaintySet, rows: Sequence[Row]) -> Dict[str, object]:
         metrics[key] = entry
     summary['metrics'] = metrics
     return summary
-
-
-def spin(iterations: int) -> int:
-    """A pure-Python loop: its parallel speed-up is the machine's ceiling (bench)."""
-    total = 0
-    for i in range(iterations):
-        total += i
-    return total

@@ -12,7 +12,10 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The package's layers: core/ needs nothing else, output/ no ROS, no command imports another."""
+"""The package's layers: core/ needs nothing else, output/ no ROS, no command imports another.
+
+benchmarks/ (bench's sections) may use core/, output/ and ros/; nothing but a command uses it.
+"""
 import ast
 import re
 import subprocess
@@ -58,6 +61,24 @@ def test_no_command_imports_another_command():
         assert not imported & (COMMANDS - {name}), name
 
 
+def test_the_commands_import_only_the_layers():
+    for name in COMMANDS:
+        imported = {m.split('.')[0] for m in package_imports(PACKAGE / f'{name}.py')}
+        assert imported <= {'core', 'ros', 'output', 'benchmarks'}, name
+
+
+def test_benchmarks_use_the_core_output_and_ros_only():
+    for path in (PACKAGE / 'benchmarks').glob('*.py'):
+        assert all(m.split('.')[0] in ('core', 'output', 'ros', 'benchmarks')
+                   for m in package_imports(path)), path
+
+
+def test_only_the_commands_use_the_benchmarks():
+    for layer in ('core', 'output', 'ros'):
+        for path in (PACKAGE / layer).glob('*.py'):
+            assert 'benchmarks' not in {m.split('.')[0] for m in package_imports(path)}, path
+
+
 def test_the_core_imports_nothing_of_the_rest_of_the_package_nor_ros():
     for path in (PACKAGE / 'core').glob('*.py'):
         assert all(m.startswith('core') for m in package_imports(path)), path
@@ -70,10 +91,13 @@ def test_output_uses_the_core_only_and_no_ros():
         assert not ROS_IMPORT.search(path.read_text()), path
 
 
-def test_importing_the_core_the_study_and_the_sweep_loads_no_ros_module():
+def test_importing_the_core_the_study_the_sweep_and_the_bench_loads_no_ros_module():
     code = ('import sys, pm_joint_ros.core.simulation, pm_joint_ros.core.parameters, '
             'pm_joint_ros.study, pm_joint_ros.sweep, pm_joint_ros.core.sweep_runs, '
-            'pm_joint_ros.output.report, pm_joint_ros.output.sweep_figures; '
+            'pm_joint_ros.output.report, pm_joint_ros.output.sweep_figures, '
+            'pm_joint_ros.bench, pm_joint_ros.benchmarks.controller, '
+            'pm_joint_ros.benchmarks.compensator, pm_joint_ros.benchmarks.offline, '
+            'pm_joint_ros.benchmarks.sweep; '
             'print(sorted(m for m in sys.modules if "rclpy" in m or m.endswith("_msgs")))')
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == '[]'

@@ -21,17 +21,18 @@ import json
 import numpy as np
 
 from pm_joint_ros import bench
+from pm_joint_ros.benchmarks import compensator
 
 
 def test_the_recurrent_compensator_is_solved_to_its_fixed_point():
     rng = np.random.default_rng(3)
     w_b, v_b = rng.uniform(-0.3, 0.3, (5, 21)), rng.uniform(-0.3, 0.3, 22)
     y_in = np.array([2.0, -4.0, 0.01, 1.5, 1.0])
-    u_dl, iterations, converged = bench.fixed_point_output(w_b, v_b, y_in, u_dc=2.0, u_dr=-0.5,
-                                                           start=0.0)
+    u_dl, iterations, converged = compensator.fixed_point_output(w_b, v_b, y_in, u_dc=2.0,
+                                                                 u_dr=-0.5, start=0.0)
     y_in[0] = 2.0 - u_dl - 0.5
     assert converged and iterations > 1
-    assert abs(bench.nn2_output(w_b, v_b, y_in) - u_dl) < 1e-8
+    assert abs(compensator.nn2_output(w_b, v_b, y_in) - u_dl) < 1e-8
 
 
 def test_bench_writes_every_section_it_ran_with_the_machine(tmp_path, capsys):

@@ -1,0 +1,155 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""The sweep section: run-steps per second of scalar runs, of a sweep here and on Dask workers.
+
+Today's scalar ``simulate()`` (a study run) and a sweep of random dead-zones in this process, on
+one Dask worker and on a worker per core, with the parallel speed-up of a pure-Python loop on
+the same workers beside it (the machine's ceiling); then scalar and batched runs side by side on
+one core for adaptive_inverse and adaptive_nn on the normalized and the physical plant.
+"""
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+from typing import Dict, List
+
+import numpy as np
+
+from ..core.scenarios import load_scenario, Scenario, scenario_path
+from ..core.study_runs import run as study_run
+from ..core.sweep_runs import local_cluster, run_chunk, run_dask, run_local
+from ..core.uncertainty import Distribution, UncertaintySet
+from ..output.tables import spread_text
+from .harness import BenchRun, busy_loop, repeat, spread, timed
+
+CONTROLLER = 'adaptive_inverse:inverse'
+BUSY_LOOP_ITERATIONS = 10_000_000   # per task
+# the batched core against scalar runs, per plant form and law
+BATCHED_CASES = (('case1_deadzone', 'adaptive_inverse:inverse'),
+                 ('case1_deadzone', 'adaptive_nn:default'),
+                 ('physical', 'adaptive_inverse:inverse_valve'),
+                 ('physical', 'adaptive_nn:default'))
+
+
+def random_deadzones(scenario: Scenario, runs: int, seconds: float,
+                     controller: str = CONTROLLER) -> UncertaintySet:
+    """The study's random dead-zones on ``scenario``, ``runs`` of ``seconds``, as a sweep."""
+    ranges = (('deadzone_lower', (-5.0, -1.0)), ('deadzone_upper', (1.0, 6.0)),
+              ('slope_lower', (0.5, 1.5)), ('slope_upper', (0.5, 1.5)))
+    return UncertaintySet(Path('bench'), scenario, controller, runs, 1, seconds, {},
+                          tuple(Distribution(n, 'uniform', r) for n, r in ranges))
+
+
+def batched_rows(repeats: int, runs: int, seconds: float) -> List[Dict[str, object]]:
+    """Run-steps per second of a sweep's runs one at a time and as one batch, per case.
+
+    Per BATCHED_CASES: a chunk of one run (the scalar ``simulate`` and its row) and a chunk of
+    ``runs`` random dead-zones (``simulate_batch``, B = runs, and their rows), the two
+    alternating within each repeat.
+    """
+    report = []
+    for name, controller in BATCHED_CASES:
+        scenario = load_scenario(scenario_path(name))
+        uset = random_deadzones(scenario, runs, seconds, controller)
+        steps = int(round(seconds * scenario.control_rate))
+        scalar: List[float] = []
+        batched: List[float] = []
+        for _ in range(repeats):
+            scalar.append(steps / timed(lambda: run_chunk(uset, [0])))
+            batched.append(runs * steps / timed(lambda: run_chunk(uset, list(range(runs)))))
+        report.append({'scenario': name, 'controller': controller, 'runs': runs,
+                       'seconds_per_run': seconds, 'scalar': spread(scalar),
+                       'batched': spread(batched),
+                       'ratio': float(np.median(batched) / np.median(scalar))})
+    return report
+
+
+def sweep_report(scenario: Scenario, repeats: int, runs: int,
+                 seconds: float) -> Dict[str, object]:
+    """Run-steps per second: scalar simulate(), the sweep here, on 1 worker and on every core.
+
+    The sweep in this process runs its runs one by one (scalar, chunks of 1) and as one batch
+    (the batched core, B = runs); on the workers, in batches of runs / workers. Beside them,
+    the speed-up of a pure-Python loop (two tasks per core) on the same workers: the machine's
+    ceiling. The clusters are started (and their workers warmed by one run) before the timing.
+    """
+    from distributed import Client
+    uset = random_deadzones(scenario, runs, seconds)
+    steps = int(round(seconds * scenario.control_rate))
+    ids = list(range(runs))
+    cores = os.cpu_count() or 1
+    one_scenario, _ = uset.scenario_of(0)
+    report: Dict[str, object] = {
+        'runs': runs, 'seconds_per_run': seconds, 'controller': CONTROLLER,
+        'cores': cores, 'spin_iterations': BUSY_LOOP_ITERATIONS,
+        'scalar_simulate': repeat(lambda: steps / timed(
+            lambda: study_run(one_scenario, CONTROLLER, seconds)), repeats),
+        'sweep_local': repeat(lambda: (runs // 8) * steps / timed(
+            lambda: [r for c in run_local(uset, ids[:runs // 8], 1) for r in c]), 1),
+        'sweep_local_batched': repeat(lambda: runs * steps / timed(
+            lambda: [r for c in run_local(uset, ids, runs) for r in c]), repeats)}
+    loop_seconds: Dict[int, Dict[str, float]] = {}
+    for workers in sorted({1, cores}):
+        started = time.perf_counter()
+        cluster = local_cluster(workers)
+        client = Client(cluster)
+        try:
+            client.gather(client.map(run_chunk, [uset] * workers, [[0]] * workers, pure=False))
+            report[f'cluster_start_s_{workers}'] = time.perf_counter() - started
+            chunk = max(1, runs // workers)
+            report[f'sweep_workers_{workers}'] = repeat(lambda: runs * steps / timed(
+                lambda: [r for c in run_dask(uset, ids, chunk, client=client) for r in c]),
+                repeats)
+            loop_seconds[workers] = repeat(lambda: timed(lambda: client.gather(client.map(
+                busy_loop, [BUSY_LOOP_ITERATIONS] * (2 * cores), pure=False))), repeats)
+        finally:
+            client.close()
+            cluster.close()
+    report['spin_s_1'], report[f'spin_s_{cores}'] = loop_seconds[1], loop_seconds[cores]
+    report['spin_speedup'] = loop_seconds[1]['median'] / loop_seconds[cores]['median']
+    report['sweep_speedup'] = report[f'sweep_workers_{cores}']['median'] \
+        / report['sweep_workers_1']['median']
+    report['batched'] = batched_rows(repeats, min(runs, 100), seconds)
+    return report
+
+
+def measure(run: BenchRun) -> Dict[str, object]:
+    return sweep_report(run.scenario, run.slow_repeats, 16 if run.quick else 400,
+                        run.seconds / 5)
+
+
+def table(s: Dict[str, object]) -> List[str]:
+    cores = s['cores']
+    one = s['scalar_simulate']['median']
+    rows = [('scalar simulate(), one run', s['scalar_simulate']),
+            (f"sweep, this process, one by one ({s['runs'] // 8} runs)", s['sweep_local']),
+            (f"sweep, this process, batched (B = {s['runs']})", s['sweep_local_batched']),
+            (f"sweep, 1 Dask worker (B = {s['runs']})", s['sweep_workers_1']),
+            (f"sweep, {cores} Dask workers (B = {s['runs'] // cores})",
+             s[f'sweep_workers_{cores}'])]
+    lines = [f"| {s['runs']} runs of {s['seconds_per_run']:g} s, {s['controller']} | "
+             'run-steps per s | x scalar |', '|---|---|---|']
+    lines += [f"| {label} | {spread_text(v)} | {v['median'] / one:.2f} |" for label, v in rows]
+    lines += ['', '| parallel speed-up, 1 -> %d workers | x |' % cores, '|---|---|',
+              f"| the sweep | {s['sweep_speedup']:.2f} |",
+              f"| a pure-Python loop (the ceiling) | {s['spin_speedup']:.2f} |", '']
+    lines += ['| one core, scalar and batched side by side | runs | run-steps per s, scalar | '
+              'batched | x |', '|---|---|---|---|---|']
+    lines += [f"| {b['scenario']}, {b['controller']} | {b['runs']} of {b['seconds_per_run']:g} s"
+              f" | {spread_text(b['scalar'])} | {spread_text(b['batched'])} | {b['ratio']:.2f} |"
+              for b in s['batched']]
+    return lines + ['']
