@@ -12,38 +12,36 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The benchmark command: its fixed-point compensator is solved, its report is complete.
 
-No timing is asserted: speed is what `bench` measures, never what a test requires.
+"""The benchmarks that need ROS: the recorder's floor process, the lockstep table.
+
+No timing is asserted: speed is what ``bench`` measures, never what a test requires.
 """
-import json
+import pytest
 
-import numpy as np
-
-from pm_joint_ros import bench
-from pm_joint_ros.benchmarks import compensator
+from pm_joint_ros.benchmarks import lockstep, recorder
+from pm_joint_ros.ros.recorder import RECORDED_TYPES
 
 
-def test_the_recurrent_compensator_is_solved_to_its_fixed_point():
-    rng = np.random.default_rng(3)
-    w_b, v_b = rng.uniform(-0.3, 0.3, (5, 21)), rng.uniform(-0.3, 0.3, 22)
-    y_in = np.array([2.0, -4.0, 0.01, 1.5, 1.0])
-    u_dl, iterations, converged = compensator.fixed_point_output(w_b, v_b, y_in, u_dc=2.0,
-                                                                 u_dr=-0.5, start=0.0)
-    y_in[0] = 2.0 - u_dl - 0.5
-    assert converged and iterations > 1
-    assert abs(compensator.nn2_output(w_b, v_b, y_in) - u_dl) < 1e-8
+@pytest.mark.parametrize('kind', ['floor', recorder.ONE_TAKE])
+def test_the_recorder_floor_process_counts_every_message_offered(kind, domain_id, tmp_path,
+                                                                 monkeypatch):
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(domain_id))
+    result = recorder.recorder_run(kind, per_topic=50, rate=0.0, busy=0, folder=tmp_path)
+    assert result['offered'] == 50 * len(RECORDED_TYPES)
+    assert result['kept'] == result['offered']
 
 
-def test_bench_writes_every_section_it_ran_with_the_machine(tmp_path, capsys):
-    assert bench.main(['--quick', '--out', str(tmp_path), '--section', 'controller',
-                       '--section', 'compensator', '--section', 'offline']) == 0
-    report = json.loads((tmp_path / 'bench.json').read_text())
-    assert {'cpu', 'cores', 'python', 'numpy', 'rclpy'} <= set(report['machine'])
-    assert [row['case'] for row in report['controller']] == [
-        'adaptive_nn, n = 11, m = 21 (paper)', 'adaptive_nn, n = 50, m = 100', 'pd']
-    assert all(row['step_us']['repeats'] == 3 and row['step_us']['median'] > 0
-               for row in report['controller'])
-    assert report['compensator']['not_converged'] == 0
-    assert [row['control_rate'] for row in report['offline']] == [1000.0, 10000.0]
-    assert 'lockstep' not in report and '| pd |' in capsys.readouterr().out
+def test_a_lockstep_case_that_failed_is_a_row_with_its_error_and_every_column():
+    row = {'case': 'nodes, one process, SingleThreadedExecutor', 'real_time_factor':
+           {'median': 2.0, 'min': 1.5, 'max': 2.5, 'repeats': 3}, 'step_us': 500.0,
+           'callbacks_per_step': 3.0, 'floor_round_trip_us': 250.0, 'controller_us': 20.0,
+           'plant_us': 3.0, 'rest_us': 477.0}
+    failed = {'case': 'nodes, one process, EventsExecutor (spin_once)',
+              'error': 'RuntimeError: no spin'}
+    header, rule, measured, error, end = lockstep.table([row, failed])
+    columns = header.count('|')
+    assert rule.count('|') == measured.count('|') == error.count('|') == columns
+    assert measured.startswith(f"| {row['case']} | 2 (1.5-2.5) | 500 | 3.00 | 250 | 2.00 |")
+    assert error.startswith(f"| {failed['case']} | RuntimeError: no spin |")
+    assert end == ''
