@@ -243,6 +243,7 @@ class StepCoefficients(NamedTuple):
     dt_wb: Any
     dt_zeta: Any
     inverse_gains: Any           # InverseGains (a tuple of them for Runs)
+    dt: float
 
 
 def step_coefficients(gains: Any, dt: float, ops: Ops = ONE_RUN) -> StepCoefficients:
@@ -258,7 +259,7 @@ def step_coefficients(gains: Any, dt: float, ops: Ops = ONE_RUN) -> StepCoeffici
         ops.per_run(1.0 - dt * rate_va * leak_va), ops.per_run(1.0 - dt * rate_vb * leak_vb),
         ops.per_run(1.0 - dt * rate_wb * leak_wb, axes=2),
         dt * rate_va, dt * rate_vb, dt * rate_wb, dt * rate_zeta,
-        ops.each_run(attrgetter('inverse_gains'), gains))
+        ops.each_run(attrgetter('inverse_gains'), gains), dt)
 
 
 NORM_NAMES = ('norm_Va', 'norm_Vb', 'norm_Wb', 'zeta')
@@ -279,7 +280,7 @@ class ControlLaw:
                  command_range: Optional[Tuple[float, float]] = None) -> None:
         """``command_range``: where the command is clipped, if not ``limits``' (-U, U)."""
         self.ops: Ops = ONE_RUN
-        self.gains: Any = gains
+        self.gains = gains
         self.structure: Any = structure
         self.kind = Law(law)
         self.limits = limits
@@ -289,7 +290,6 @@ class ControlLaw:
             if self.kind is Law.ADAPTIVE_INVERSE else None
         # D_hat(u) for the observer; the batch leaves it out where no observer needs it
         self.estimate_output = True
-        self._coefficients_of: Tuple[Any, float] = (None, math.nan)
         self.reset()
 
     @classmethod
@@ -311,7 +311,6 @@ class ControlLaw:
         batch.deadzone_inverse = None if first.deadzone_inverse is None else \
             AdaptiveDeadZoneInverse.stacked([c.deadzone_inverse for c in laws])
         batch.estimate_output = estimate_output
-        batch._coefficients_of = (None, math.nan)
         for name in ('w_a', 'v_a', 'w_b', 'v_b', 'zeta'):
             setattr(batch, name, ops.gather(laws, attrgetter(name)))
         batch._allocate()
@@ -339,6 +338,16 @@ class ControlLaw:
         self._held_nn2_norms: Optional[Tuple[Any, Any]] = None
 
     @property
+    def gains(self) -> Any:
+        """The gains (a tuple of each run's for ``Runs``); may be replaced while running."""
+        return self._gains
+
+    @gains.setter
+    def gains(self, gains: Any) -> None:
+        self._gains = gains
+        self._coefficients: Optional[StepCoefficients] = None
+
+    @property
     def adapts(self) -> bool:
         return self.kind is not Law.PD
 
@@ -348,10 +357,10 @@ class ControlLaw:
 
     def coefficients(self, dt: float) -> StepCoefficients:
         """The gains as the step uses them for a period dt, formed again when either changes."""
-        if self._coefficients_of[0] is not self.gains or self._coefficients_of[1] != dt:
-            self._coefficients = step_coefficients(self.gains, dt, self.ops)
-            self._coefficients_of = (self.gains, dt)
-        return self._coefficients
+        c = self._coefficients
+        if c is None or c.dt != dt:
+            c = self._coefficients = step_coefficients(self._gains, dt, self.ops)
+        return c
 
     def norms(self) -> Any:
         """||V_a||, ||V_b||, ||W_b|| (Frobenius) and zeta, None for a law without them.
