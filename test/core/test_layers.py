@@ -59,13 +59,13 @@ def test_no_command_imports_another_command():
 
 
 def test_the_core_imports_nothing_of_the_rest_of_the_package_nor_ros():
-    for path in (PACKAGE / 'core').glob('*.py'):
+    for path in (PACKAGE / 'core').rglob('*.py'):
         assert all(m.startswith('core') for m in package_imports(path)), path
         assert not ROS_IMPORT.search(path.read_text()), path
 
 
 def test_output_uses_the_core_only_and_no_ros():
-    for path in (PACKAGE / 'output').glob('*.py'):
+    for path in (PACKAGE / 'output').rglob('*.py'):
         assert all(m.split('.')[0] in ('core', 'output') for m in package_imports(path)), path
         assert not ROS_IMPORT.search(path.read_text()), path
 
