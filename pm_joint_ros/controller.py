@@ -12,22 +12,12 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The controller node as a command (``ros2 run pm_joint_ros controller``, ``python -m``).
-
-``main`` takes SIGINT and SIGTERM over before it imports the node (``pm_joint_ros.ros.controller``;
-rclpy and the node take about a second to import), so that a signal from the start is a stop.
-"""
+"""The controller node as a command (``ros2 run pm_joint_ros controller``, ``python -m``)."""
 import sys
-from typing import List, Optional
 
-from .core.stop_request import stop_early
+from .ros.node_command import node_command
 
-
-def main(args: Optional[List[str]] = None) -> int:
-    stop_early()
-    from .ros.controller import main as run    # after stop_early, on purpose
-    return run(args)
-
+main = node_command('controller')
 
 if __name__ == '__main__':
     sys.exit(main())

@@ -12,4 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Everything that imports rclpy: the nodes, the interface, ROS parameters, bags, processes."""
+"""Everything that uses rclpy: the nodes, the interface, ROS parameters, bags, processes.
+
+node_command alone imports it only when a node's command runs (its signals come first).
+"""
