@@ -42,6 +42,7 @@ from .monitor import SilMonitor
 from .plant import PlantNode
 from .processes import EXECUTORS, check_children, node_overrides, start_node, stop_children
 from .recorder import RecorderNode
+from .spinning import shut_down, spin_until
 
 STARTUP_TIMEOUT = 30.0    # s of wall time for the nodes to find each other
 
@@ -104,8 +105,8 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
         if processes:
             children.append(start_node('controller', scenario_file, overrides['controller'],
                                        domain_id))
-            _spin_until(executor, monitor, monitor.controller_is_up, 'the controller process',
-                        stop)
+            _spin_alone_until(executor, monitor, monitor.controller_is_up,
+                              'the controller process', stop)
             children.append(start_node('plant', scenario_file, overrides['plant'], domain_id))
         else:
             nodes.append(ControllerNode(context=context,
@@ -134,10 +135,7 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
             if recorder is not None and context.ok():
                 recorder.drain()     # what its subscriptions still hold, into the bag
         finally:
-            executor.shutdown()
-            for node in nodes:
-                node.destroy_node()     # the recorder closes its bag here
-            rclpy.try_shutdown(context=context)
+            shut_down(executor, nodes, context)     # the recorder closes its bag here
             stop.uninstall()
     samples = monitor.samples
     samples.keep(expected)       # the run is its duration, though a process may go one further
@@ -146,13 +144,12 @@ def run_sil(scenario_file: Path, duration: float, *, time_mode: str = 'sim',
                      dict(monitor.collector.counts))
 
 
-def _spin_until(executor, node: Node, condition, what: str, stop: StopRequest) -> None:
+def _spin_alone_until(executor, node: Node, condition, what: str, stop: StopRequest) -> None:
+    """Spin ``node`` alone until ``condition()``; a stop request is a KeyboardInterrupt."""
     executor.add_node(node)
-    deadline = time.monotonic() + STARTUP_TIMEOUT
-    while not condition():
-        if stop.requested:
-            raise KeyboardInterrupt
-        if time.monotonic() > deadline:
-            raise RuntimeError(f'{what} did not come up within {STARTUP_TIMEOUT:g} s')
-        executor.spin_once(timeout_sec=0.05)
+    up = spin_until(executor, lambda: condition() or stop.requested, STARTUP_TIMEOUT)
     executor.remove_node(node)
+    if stop.requested:
+        raise KeyboardInterrupt
+    if not up:
+        raise RuntimeError(f'{what} did not come up within {STARTUP_TIMEOUT:g} s')

@@ -28,6 +28,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
 from pm_joint_ros.ros.monitor import SilMonitor
+from pm_joint_ros.ros.spinning import shut_down, spin_until
 
 HANG_GUARD = 300.0   # s of wall time
 
@@ -39,22 +40,18 @@ def main(instants: int, out: str) -> int:
     executor.add_node(monitor)
     deadline = time.monotonic() + HANG_GUARD
     try:
-        while not monitor.controller_is_up() and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.1)
+        spin_until(executor, monitor.controller_is_up, HANG_GUARD)
         print('ready', flush=True)
-        while monitor.samples.instants() < instants:
-            if time.monotonic() > deadline:
-                print(f'netns_watcher: {monitor.samples.instants()} of {instants} instants '
-                      f'in {HANG_GUARD:g} s', file=sys.stderr)
-                return 1
-            executor.spin_once(timeout_sec=0.1)
+        if not spin_until(executor, lambda: monitor.samples.instants() >= instants,
+                          deadline - time.monotonic()):
+            print(f'netns_watcher: {monitor.samples.instants()} of {instants} instants '
+                  f'in {HANG_GUARD:g} s', file=sys.stderr)
+            return 1
         trace = monitor.samples.trace()
         np.savez(out, **{key: values[:instants] for key, values in trace.items()})
         return 0
     finally:
-        executor.shutdown()
-        monitor.destroy_node()
-        rclpy.try_shutdown()
+        shut_down(executor, [monitor], monitor.context)
 
 
 if __name__ == '__main__':

@@ -12,13 +12,12 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Helpers of the ROS tests: a domain and a context of their own, spinning until a condition."""
+"""Helpers of the ROS tests: a domain and a context of their own, the counters of diagnostics."""
 import contextlib
 import itertools
 import os
-import time
 from pathlib import Path
-from typing import Callable, Dict, Iterator, Optional
+from typing import Dict, Iterator, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
 import rclpy
@@ -47,16 +46,6 @@ def ros_context(domain: int, params_file: Optional[Path] = None) -> Iterator[Con
         yield context
     finally:
         rclpy.try_shutdown(context=context)
-
-
-def spin_until(executor, condition: Callable[[], bool], timeout: float = 30.0) -> bool:
-    """Spin until ``condition()`` holds; False after ``timeout`` s (a hang guard, not a timing)."""
-    deadline = time.monotonic() + timeout
-    while not condition():
-        if time.monotonic() > deadline:
-            return False
-        executor.spin_once(timeout_sec=0.05)
-    return True
 
 
 def counters_of(msg: DiagnosticArray) -> Dict[str, int]:

@@ -32,8 +32,9 @@ from pm_joint_ros.core.reference import ReferenceSample
 from pm_joint_ros.core.safeguard import SafeguardedController
 from pm_joint_ros.ros.interface import joint_state
 from pm_joint_ros.ros.plant import PlantNode
+from pm_joint_ros.ros.spinning import shut_down, spin_until
 
-from ros_harness import counters_of, ros_context, spin_until
+from ros_harness import counters_of, ros_context
 from scenario_runs import CONFIG
 
 CASE1 = CONFIG / 'case1_deadzone.yaml'
@@ -61,8 +62,7 @@ class Probe:
         return spin_until(self.executor, condition, timeout)
 
     def close(self):
-        self.executor.shutdown()
-        self.node.destroy_node()
+        shut_down(self.executor, [self.node])
 
 
 def plant_probe(context, *overrides):

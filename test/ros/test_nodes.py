@@ -31,8 +31,9 @@ from pm_joint_ros.core.parameters import CONTROLLER_PARAMETERS, PLANT_PARAMETERS
 from pm_joint_ros.ros.interface import CONTROLLER_STATE_LABELS, nanoseconds_of, stamp_of
 from pm_joint_ros.ros.parameter_list import NODE_PARAMETER_CLASSES
 from pm_joint_ros.ros.plant import PlantNode
+from pm_joint_ros.ros.spinning import shut_down, spin_until
 
-from ros_harness import ros_context, spin_until
+from ros_harness import ros_context
 from scenario_runs import CONFIG, scenario
 
 CASE1 = CONFIG / 'case1_deadzone.yaml'
@@ -140,9 +141,7 @@ def lockstep_pair(domain_id):
         try:
             yield plant, controller, executor
         finally:
-            executor.shutdown()
-            plant.destroy_node()
-            controller.destroy_node()
+            shut_down(executor, [plant, controller])
 
 
 def test_a_changed_gain_is_in_effect_from_the_next_control_step(domain_id):
@@ -228,8 +227,7 @@ def test_a_constant_command_by_hand_moves_the_joint_as_the_dead_zone_says(domain
             else:
                 assert position * moves > 0.0
         finally:
-            executor.shutdown()
-            plant.destroy_node()
+            shut_down(executor, [plant])
 
 
 def test_docs_parameters_md_lists_every_parameter_of_the_three_nodes_as_declared():

@@ -46,8 +46,9 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from pm_joint_ros.ros.monitor import SilMonitor
+from pm_joint_ros.ros.spinning import shut_down, spin_until, wait_until
 
-from ros_harness import counters_of, ros_context, spin_until
+from ros_harness import counters_of, ros_context
 from scenario_runs import CONFIG
 
 SCENARIO = CONFIG / 'physical.yaml'
@@ -258,9 +259,8 @@ def watched(domain_id, tmp_path):
 
     def close_bag():
         newest = max(watcher.samples.states)
-        deadline = time.monotonic() + DELIVERY
-        while (newest_state_flushed(bag) or 0) < newest and time.monotonic() < deadline:
-            time.sleep(0.2)
+        wait_until(lambda: (newest_state_flushed(bag) or 0) >= newest, DELIVERY,
+                   lambda: time.sleep(0.2))
         assert stop(recorder) == 0
         return recorded(bag)
 
@@ -276,8 +276,7 @@ def watched(domain_id, tmp_path):
             try:
                 yield watcher, executor, children, close_bag, hears_both
             finally:
-                executor.shutdown()
-                watcher.destroy_node()
+                shut_down(executor, [watcher])
     finally:
         # only once this process's participant is gone: destroying it right after the peers'
         # SIGKILL crashed pytest twice in about 20 runs (a segfault in destroy_node; the race

@@ -48,8 +48,9 @@ from pm_joint_ros.core.metrics import METRIC_KEYS
 from pm_joint_ros.core.run_samples import RunSamples
 from pm_joint_ros.ros.interface import STREAM_QOS
 from pm_joint_ros.ros.sil_run import run_sil
+from pm_joint_ros.ros.spinning import shut_down, spin_until, wait_until
 
-from ros_harness import new_domain_id, ros_context, spin_until
+from ros_harness import new_domain_id, ros_context
 from scenario_runs import CONFIG, scenario
 
 CASE1 = CONFIG / 'case1_deadzone.yaml'
@@ -333,13 +334,9 @@ def flushed(path: Path) -> Counter:
     return counts
 
 
-def wait_for(condition, timeout: float = WAIT) -> bool:
-    deadline = time.monotonic() + timeout
-    while not condition():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.1)
-    return True
+def wait_for(condition) -> bool:
+    """Poll ``condition`` (a file another process writes) until it holds; False after WAIT s."""
+    return wait_until(condition, WAIT, lambda: time.sleep(0.1))
 
 
 @pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
@@ -394,8 +391,7 @@ def record_50_commands(tmp_path: Path, domain: int):
             type_hash = str(node.get_publishers_info_by_topic('/voltage_command')[0]
                             .topic_type_hash)
         finally:
-            executor.shutdown()
-            node.destroy_node()
+            shut_down(executor, [node])
     return child, output, type_hash
 
 

@@ -28,8 +28,9 @@ from pm_joint_ros.core.trajectory import TrajectoryPoint, TrajectoryReference
 from pm_joint_ros.ros.controller import ControllerNode
 from pm_joint_ros.ros.monitor import SilMonitor
 from pm_joint_ros.ros.plant import PlantNode
+from pm_joint_ros.ros.spinning import shut_down, spin_until
 
-from ros_harness import ros_context, spin_until
+from ros_harness import ros_context
 from scenario_runs import CONFIG, rms_between
 
 CASE1 = CONFIG / 'case1_deadzone.yaml'
@@ -72,9 +73,7 @@ class Run:
         self.executor.add_node(plant)
 
     def close(self) -> None:
-        self.executor.shutdown()
-        for node in self.nodes:
-            node.destroy_node()
+        shut_down(self.executor, self.nodes)
 
 
 def test_the_reference_follows_the_trajectory_and_the_joint_tracks_it(domain_id):
