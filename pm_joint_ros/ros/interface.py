@@ -53,7 +53,7 @@ STREAM_QOS = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
 # What a control loop reads: only the newest message matters, a backlog would be a delay.
 LATEST_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
 # No QoS event handlers on the nodes' publishers: each one is two more entities in every wait of
-# the executor (measured: lockstep 1.3x -> 1.8x real time), and a subscriber asking for an
+# the executor (what that costs the lockstep: docs/benchmarks.md), and a subscriber asking for an
 # incompatible QoS is told so on its own side. The nodes' subscriptions keep theirs, so that a
 # publisher offering too little (e.g. best effort) is reported by the node that misses it.
 QUIET_PUBLISHER = PublisherEventCallbacks(use_default_callbacks=False)
@@ -71,7 +71,7 @@ def quiet_node_internals(node: Node) -> None:
 
     Those are the ``/parameter_events`` publisher's and, under ``use_sim_time``, the time
     source's ``/clock`` subscription's: four of the twelve handlers of a lockstep pair, each in
-    every wait of the executor (measured: lockstep 1.34x -> 1.85x real time, docs/benchmarks.md).
+    every wait of the executor (docs/benchmarks.md, the second pass).
     Both topics have rclpy's own publishers and subscribers on the other side, which keep theirs.
     """
     internal = [p for p in node.publishers if p.topic_name == '/parameter_events'] + \
@@ -92,9 +92,9 @@ UNSERVED_OVERRIDES = [Parameter('start_type_description_service', value=False)]
 def heard(publisher: Publisher) -> bool:
     """Whether anyone subscribes: an output only for a listener is not built or sent otherwise.
 
-    As image_transport's lazy publishers: a topic nobody reads costs a message build and a
-    publish per step (about a tenth of a lockstep step). A listener that comes gets the next
-    message, as with any volatile topic.
+    As image_transport's lazy publishers: a topic nobody reads would still cost a message build
+    and a publish every step. A listener that comes gets the next message, as with any volatile
+    topic.
     """
     return publisher.get_subscription_count() > 0
 
@@ -105,12 +105,12 @@ def keep_discovery_local() -> None:
 
 
 def stamp_of(nanoseconds: int) -> TimeMsg:
-    """The stamp of a time in ns >= 0, as ``Time(nanoseconds=...).to_msg()``, a third the cost."""
+    """The stamp of a time in ns >= 0: ``Time(nanoseconds=...).to_msg()``, no Time built."""
     return TimeMsg(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
 
 
 def nanoseconds_of(stamp: TimeMsg) -> int:
-    """A stamp in ns, as ``Time.from_msg(stamp).nanoseconds`` at a third the cost."""
+    """A stamp in ns: ``Time.from_msg(stamp).nanoseconds``, no Time built."""
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
@@ -119,7 +119,7 @@ def joint_state(stamp, position: float, velocity: Optional[float], effort: float
     """``pm_joint``'s state; velocity None: an empty velocity array (no velocity sensor).
 
     ``msg``: a message of an earlier call, filled anew (a node's publisher of one per step
-    saves half the cost of building it; rclpy serializes a message as it publishes it).
+    builds none; rclpy serializes a message as it publishes it, so reusing it is safe).
     """
     if msg is None:
         msg = JointState()

@@ -12,11 +12,12 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Running nodes for a whole run: the executors, the nodes as processes, and stopping on a signal.
+"""Nodes for a whole run: the executors, the parameters a run sets, the nodes as processes.
 
-What the entry script and the benchmarks share: how a node is started as its own process (as a
-launch file would) and stopped again, which executors may spin the nodes, the parameters a run
-sets on top of a scenario file, and how SIGINT/SIGTERM stop a run between two spins.
+What the entry script and the benchmarks share: which executors may spin the nodes, the
+parameters a run sets on top of a scenario file, and how a node is started as its own process
+(as a launch file would), checked and stopped again. How a signal stops this process's own run
+between two spins is core/stop_request.py's.
 """
 from __future__ import annotations
 

@@ -49,8 +49,9 @@ def type_name(msg_type: Type) -> str:
 class LabelledValues(Mapping[str, float]):
     """A serialized controller_state's labelled values, decoded when first read.
 
-    A run keeps only its latest controller_state, and decoding one (eleven labels) costs about
-    40 µs, a step's worth of the controller's law: every one but the last would be thrown away.
+    A run keeps only its latest controller_state, and decoding one (eleven labels) costs as
+    much as a step of the controller's law (docs/benchmarks.md): every one but the last would
+    be thrown away.
     """
 
     def __init__(self, data: bytes) -> None:
