@@ -42,9 +42,10 @@ def test_linearized_constants_follow_spec_formulas():
     assert d2 == pytest.approx(-0.05 / 0.25)
 
 
-def test_physical_scenario_constants_are_of_the_order_of_the_papers_cases():
+def test_the_physical_scenario_linearizes_to_the_constants_the_design_states():
+    """docs/design.md §1.2: b0 = 1.978, d1 = -2.058, d2 = -0.643, to the doc's three decimals."""
     b0, d1, d2 = build_muscles(scenario('physical').plant).linearized()
-    assert 1.0 < b0 < 4.0 and 0.1 < abs(d1) < 5.0 and 0.1 < abs(d2) < 2.0
+    assert (b0, d1, d2) == pytest.approx((1.978, -2.058, -0.643), abs=5e-4)
 
 
 @pytest.mark.parametrize('theta, omega, v', [(1e-3, 0.01, 0.5), (-1e-3, -0.02, -0.8),

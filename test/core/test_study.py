@@ -16,17 +16,24 @@
 import json
 
 from pm_joint_ros import study
+from pm_joint_ros.core.scenarios import load_scenario, scenario_path
 
 from scenario_runs import CONFIG
 
 
 def test_study_writes_one_row_per_scenario_and_controller(tmp_path, capsys):
+    """A row for each scenario file of the study and each of its controllers, in that order.
+
+    The CSV holds a header line and a line per row.
+    """
     assert study.main(['--duration', '0.5', '--out', str(tmp_path)]) == 0
     rows = json.loads((tmp_path / 'study.json').read_text())
-    pairs = {(r['scenario'], r['controller']) for r in rows}
-    assert len(rows) == len(pairs) == len(study.SCENARIOS) * len(study.CONTROLLERS) == 9 * 9
+    scenarios = [load_scenario(scenario_path(name)) for name in study.SCENARIOS]
+    pairs = [(s.name, study.row_name(s, c)) for s in scenarios for c in study.CONTROLLERS]
+    assert len(set(pairs)) == len(study.SCENARIOS) * len(study.CONTROLLERS)
+    assert [(r['scenario'], r['controller']) for r in rows] == pairs
     assert set(study.ROW_KEYS) == set(rows[0])
-    assert (tmp_path / 'study.csv').read_text().count('\n') == 82
+    assert (tmp_path / 'study.csv').read_text().count('\n') == 1 + len(pairs)
     assert (tmp_path / 'case2_deadzone_adaptive_nn_default.png').stat().st_size > 10_000
     assert (tmp_path / 'case2_deadzone_adaptive_nn.png').stat().st_size > 10_000
     assert '| case2_deadzone ' in capsys.readouterr().out

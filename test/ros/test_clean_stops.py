@@ -19,9 +19,10 @@ over (its first step; its imports, about a second, come after it), several at a 
 (a plant and a controller at 1 kHz in wall time, beside a running pair), the recorder recording
 them, ``sil`` and ``sil --processes`` recording a lockstep run. A node and the recorder end with
 0, ``sil`` with 130 (README); a bag, if the recorder had started one, is closed: metadata.yaml is
-there and rosbags opens it. Before that moment a signal meets the interpreter's own start (site
-and the ROS wheels' ``.pth`` hook: 15 ms on a quiet machine, once over 0.6 s on a loaded CI
-machine), where only Python's default handler can answer.
+there, rosbags opens it, and the metadata counts every message the bag's file holds. Before that
+moment a signal meets the interpreter's own start (site and the ROS wheels' ``.pth`` hook: 15 ms
+on a quiet machine, once over 0.6 s on a loaded CI machine), where only Python's default handler
+can answer.
 """
 import os
 import random
@@ -29,6 +30,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections import Counter
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -99,13 +101,21 @@ def interrupt(target, signum, delay, domain_id, folder):
 
 
 def bag_is_closed(bag):
-    """No bag (interrupted before the recorder began one), or a closed, readable one."""
+    """No bag (interrupted before the recorder began one), or a closed one.
+
+    Closed: rosbags opens it, and its metadata.yaml, written as the bag is closed, counts exactly
+    the messages its file holds, topic by topic.
+    """
     if not bag.exists():
         return True
     if not (bag / 'metadata.yaml').exists():
         return False
     with Reader(bag) as reader:
-        return reader.message_count >= 0
+        held = Counter(connection.topic for connection, _, _ in reader.messages())
+        counted: Counter = Counter()
+        for connection in reader.connections:
+            counted[connection.topic] += connection.msgcount
+        return counted == held and reader.message_count == sum(held.values())
 
 
 @pytest.fixture
@@ -135,10 +145,10 @@ def test_50_interrupts_at_random_moments_end_cleanly_with_closed_bags(busy_pair,
         target, status, signum, delay = runs[index]
         folder = tmp_path / str(index)
         code, stderr = interrupt(target, signum, delay, domain_id, folder)
-        bag = folder / 'bag'
-        ok = code == status and 'Traceback' not in stderr and bag_is_closed(bag)
+        closed = bag_is_closed(folder / 'bag')
+        ok = code == status and 'Traceback' not in stderr and closed
         return ok, f'{target} {signum.name} after {delay:.2f} s: status {code}, ' \
-            f'bag closed {bag_is_closed(bag)}, stderr {stderr[-600:]!r}'
+            f'bag closed {closed}, stderr {stderr[-600:]!r}'
     with ThreadPoolExecutor(AT_ONCE) as pool:
         results = list(pool.map(run, range(INTERRUPTS)))
     failed = [what for ok, what in results if not ok]
