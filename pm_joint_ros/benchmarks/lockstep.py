@@ -44,6 +44,7 @@ from ..ros.interface import keep_discovery_local, LATEST_QOS
 from ..ros.plant import PlantNode
 from ..ros.processes import EXECUTORS, node_overrides, start_node, stop_children
 from ..ros.sil_run import run_sil
+from ..ros.spinning import shut_down, spin_until
 from .controller import step_rows
 from .harness import bench_domain, BenchRun, repeat, STARTUP
 from .listener import Listener
@@ -84,8 +85,7 @@ def lockstep_in_process(scenario: Scenario, seconds: float,
     try:
         executor.add_node(controller)
         executor.add_node(plant)
-        while not plant.started:
-            executor.spin_once(timeout_sec=0.01)
+        spin_until(executor, lambda: plant.started, STARTUP)
         callbacks = getattr(executor, 'callbacks', None)
         start, end_ns = time.perf_counter(), int(seconds * 1e9)
         # spin_once: EventsExecutor.spin() is unsafe (docs/design.md §8)
@@ -95,10 +95,7 @@ def lockstep_in_process(scenario: Scenario, seconds: float,
         per_step = (executor.callbacks - callbacks) / steps if callbacks is not None else None
         return seconds / (time.perf_counter() - start), per_step
     finally:
-        executor.shutdown()
-        plant.destroy_node()
-        controller.destroy_node()
-        rclpy.try_shutdown(context=context)
+        shut_down(executor, [plant, controller], context)
 
 
 def round_trip_us(executor_kind: str, trips: int) -> float:
@@ -119,20 +116,15 @@ def round_trip_us(executor_kind: str, trips: int) -> float:
     try:
         executor.add_node(ping)
         executor.add_node(pong)
-        deadline = time.monotonic() + STARTUP
-        while (to_pong.get_subscription_count() < 1 or to_ping.get_subscription_count() < 1) \
-                and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.05)
+        spin_until(executor, lambda: to_pong.get_subscription_count() >= 1
+                   and to_ping.get_subscription_count() >= 1, STARTUP)
         to_pong.publish(Float64(data=1.0))
         start = time.perf_counter()
         while done[0] < trips and time.perf_counter() - start < STARTUP:
             executor.spin_once(timeout_sec=0.1)
         return 1e6 * (time.perf_counter() - start) / max(done[0], 1)
     finally:
-        executor.shutdown()
-        ping.destroy_node()
-        pong.destroy_node()
-        rclpy.try_shutdown(context=context)
+        shut_down(executor, [ping, pong], context)
 
 
 def main_job_rtf(scenario: Scenario, seconds: float, record: bool) -> float:
