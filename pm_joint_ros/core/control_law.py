@@ -339,7 +339,7 @@ class ControlLaw:
 
     @property
     def gains(self) -> Any:
-        """The gains (a tuple of each run's for ``Runs``); may be replaced while running."""
+        """The law's Gains, a tuple of each run's for ``Runs``; may be replaced while running."""
         return self._gains
 
     @gains.setter
