@@ -257,7 +257,7 @@ def step_coefficients(gains: Any, dt: float, ops: Ops = ONE_RUN) -> StepCoeffici
     return StepCoefficients(
         k, feedback_gain, alpha, xi, xi * xi, leak_zeta,
         ops.per_run(1.0 - dt * rate_va * leak_va), ops.per_run(1.0 - dt * rate_vb * leak_vb),
-        ops.per_run(1.0 - dt * rate_wb * leak_wb, axes=2),
+        ops.per_run(ops.per_run(1.0 - dt * rate_wb * leak_wb)),
         dt * rate_va, dt * rate_vb, dt * rate_wb, dt * rate_zeta,
         ops.each_run(attrgetter('inverse_gains'), gains), dt)
 
@@ -283,6 +283,8 @@ class ControlLaw:
         self.gains = gains
         self.structure: Any = structure
         self.kind = Law(law)
+        self.adapts = self.kind is not Law.PD               # weights and zeta (all but pd)
+        self.compensates = self.kind is Law.ADAPTIVE_NN     # NN2 learns and compensates
         self.limits = limits
         self.zeta_max: Any = limits.zeta_max if limits.zeta_max > 0.0 else None
         self.command_range: Any = command_range or limits.command_range
@@ -305,6 +307,7 @@ class ControlLaw:
         batch.gains = tuple(c.gains for c in laws)
         batch.structure = tuple(c.structure for c in laws)
         batch.kind, batch.limits = first.kind, tuple(c.limits for c in laws)
+        batch.adapts, batch.compensates = first.adapts, first.compensates
         zeta_max = ops.gather(laws, lambda c: math.inf if c.zeta_max is None else c.zeta_max)
         batch.zeta_max = zeta_max if np.isfinite(zeta_max).any() else None
         batch.command_range = ops.ranges([c.command_range for c in laws])
@@ -347,14 +350,6 @@ class ControlLaw:
         self._gains = gains
         self._coefficients: Optional[StepCoefficients] = None
 
-    @property
-    def adapts(self) -> bool:
-        return self.kind is not Law.PD
-
-    @property
-    def compensates(self) -> bool:
-        return self.kind is Law.ADAPTIVE_NN
-
     def coefficients(self, dt: float) -> StepCoefficients:
         """The gains as the step uses them for a period dt, formed again when either changes."""
         c = self._coefficients
@@ -380,12 +375,9 @@ class ControlLaw:
                     and np.isfinite(self.w_b).all() and np.isfinite(self.zeta).all()
                     and (self.deadzone_inverse is None or self.deadzone_inverse.finite()))
 
-    def _nn2_norms(self) -> Tuple[Any, Any]:
-        """||W_b||, ||V_b||: every step while NN2 adapts, once while it is held."""
-        if self.compensates:
-            return self.ops.norm(self.w_b), self.ops.norm(self.v_b)
-        if self._held_nn2_norms is None:
-            self._held_nn2_norms = self.ops.norm(self.w_b), self.ops.norm(self.v_b)
+    def _hold_nn2_norms(self) -> Tuple[Any, Any]:
+        """||W_b||, ||V_b|| of the held NN2 (no compensator), computed once after a reset."""
+        self._held_nn2_norms = self.ops.norm(self.w_b), self.ops.norm(self.v_b)
         return self._held_nn2_norms
 
     def step(self, y1: Any, y2: Any, ref: ReferenceSample, dt: float,
@@ -394,7 +386,9 @@ class ControlLaw:
 
         ``r_inverse``: the filtered error the inverse's update learns from, if not r itself.
         """
-        ops, c = self.ops, self.coefficients(dt)
+        ops, c = self.ops, self._coefficients
+        if c is None or c.dt != dt:
+            c = self.coefficients(dt)
         e1 = y1 - ref.position
         e2 = y2 - ref.velocity
         r = c.k * e1 + e2                                                   # (7)
@@ -410,12 +404,16 @@ class ControlLaw:
         y_in1, psi_a = self._y1, self._psi_a
         y_in1[..., 0] = y1
         y_in1[..., 1] = y2
-        sigmoid(ops.vector_matrix(y_in1, self.w_a, out=self._hidden_a), out=psi_a[..., :-1])
+        hidden_a = ops.vector_matrix(y_in1, self.w_a, out=self._hidden_a)
+        psi_a[..., :-1] = sigmoid(hidden_a, out=hidden_a)     # contiguous, then into Psi
         g_hat = ops.dot(self.v_a, psi_a)
         u_dc = -g_hat - y_d - c.feedback_gain * r                           # (13)
 
         # NN2 input and output
-        norm_wb, norm_vb = self._nn2_norms()
+        if self.compensates:
+            norm_wb, norm_vb = ops.norm(self.w_b), ops.norm(self.v_b)
+        else:
+            norm_wb, norm_vb = self._held_nn2_norms or self._hold_nn2_norms()
         scaled_r, norms_b = r / c.alpha, norm_wb + norm_vb
         u_dl: Any = 0.0
         if self.compensates:

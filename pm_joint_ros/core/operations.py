@@ -30,6 +30,7 @@ run, einsum and explicit sums do not).
 from __future__ import annotations
 
 import math
+import operator
 from typing import Any, Callable, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -86,10 +87,8 @@ class OneRun:
         """``value`` of the run's item (a gain, a setting)."""
         return value(items)
 
-    @staticmethod
-    def per_run(x: Any, axes: int = 1) -> Any:
-        """A value of the run, to multiply an array of the run with."""
-        return x
+    # a value of the run, to multiply an array of the run with: the value itself (+x is x)
+    per_run = staticmethod(operator.pos)
 
     @staticmethod
     def array(*shape: int, fill: float = 0.0) -> np.ndarray:
@@ -118,20 +117,9 @@ class OneRun:
         """The Frobenius norm."""
         return math.sqrt(float(np.vdot(a, a)))
 
-    @staticmethod
-    def vector_matrix(x: np.ndarray, a: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """x^T a, into ``out``."""
-        return np.dot(x, a, out=out)
-
-    @staticmethod
-    def matrix_vector(a: np.ndarray, x: np.ndarray) -> np.ndarray:
-        """a x."""
-        return a @ x
-
-    @staticmethod
-    def components(x: np.ndarray) -> List[float]:
-        """The entries of a vector, to unpack."""
-        return x.tolist()
+    vector_matrix = staticmethod(np.dot)            # x^T a, into ``out``
+    matrix_vector = staticmethod(operator.matmul)   # a x
+    components = staticmethod(np.ndarray.tolist)    # the entries of a vector, to unpack
 
     @staticmethod
     def each_run(function: Callable[..., Any], *values: Any) -> Any:
@@ -185,9 +173,9 @@ class Runs:
         return column(low for low, _ in full), column(high for _, high in full)
 
     @staticmethod
-    def per_run(x: np.ndarray, axes: int = 1) -> np.ndarray:
-        """One value per run, to multiply arrays of ``axes`` more axes with."""
-        return x.reshape(x.shape + (1,) * axes)
+    def per_run(x: np.ndarray) -> np.ndarray:
+        """One value per run, to multiply arrays of one more axis with."""
+        return x[:, None]
 
     def array(self, *shape: int, fill: float = 0.0) -> np.ndarray:
         return np.full((self.size,) + shape, fill)
@@ -211,7 +199,7 @@ class Runs:
 
     @staticmethod
     def vector_matrix(x: np.ndarray, a: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """Per run x^T a, (B, k) with (B, k, n): (B, n); ``out`` is not used."""
+        """Per run x^T a, (B, k) with (B, k, n): (B, n); ``out`` is left alone."""
         return np.matmul(x[:, None, :], a)[:, 0, :]
 
     @staticmethod
