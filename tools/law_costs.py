@@ -15,15 +15,20 @@
 """What a change to the law costs: the scalar step and the batched runs of the tree it runs from.
 
     PYTHONPATH=TREE .venv/bin/python tools/law_costs.py [--repeats 7] [--runs 100] [--seconds 2]
+    PYTHONPATH=TREE .venv/bin/python tools/law_costs.py --only SCENARIO:LAW --steps N [--runs B]
 
 Prints one JSON line: per case the median over repeats of the scalar step (us, on a recorded
 closed loop's states) and of a batched chunk of random dead-zones on one core (run-steps per
 second), and the floor of the step: the numpy calls the paper's law makes per step (NN1's and
 NN2's products and sigmoids), alone. Run it from two checkouts in turn, several times, to
-compare a change with the tree before it (docs/benchmarks.md).
+compare a change with the tree before it (docs/benchmarks.md). With ``--only`` it just makes N
+steps of one case (LAW ``node``: the node's chain; with ``--runs B`` the study's controller of
+that name stacked over B runs, as a sweep's batch), for an instruction count: run it under
+valgrind's callgrind with N and with a smaller N, and divide the difference.
 """
 import argparse
 import json
+import math
 import time
 from pathlib import Path
 
@@ -98,18 +103,47 @@ def batched_run_steps(name: str, controller: str, repeats: int, runs: int,
     return float(np.median(rates))
 
 
+def only_steps(case: str, steps: int, runs: int) -> None:
+    """``steps`` control steps of one case on a sine reference (one run, or B stacked)."""
+    from pm_joint_ros.core.reference import ReferenceSample
+    name, law = case.split(':', 1)
+    scenario = load_scenario(scenario_path(name))
+    values = scenario.controller if law == 'node' else {**scenario.controller, 'law': law}
+    if runs > 1:
+        angles = [0.01 * k for k in range(steps)]
+        from pm_joint_ros.core.batch.simulation import stacked_controller
+        from pm_joint_ros.core.study_runs import controller_for
+        controller = stacked_controller([controller_for(scenario, law) for _ in range(runs)])
+        offsets = np.linspace(-0.1, 0.1, runs)
+        for angle in angles:
+            controller.step(offsets, 0.0 * offsets, ReferenceSample(angle, 0.1, 0.0), 1e-3)
+        return
+    law_ = build_controller(values)
+    controller = build_estimating_controller(values, SafeguardedController(law_)) \
+        if law == 'node' else law_
+    for k in range(steps):
+        t = k * 1e-3
+        controller.step(0.5 * math.sin(t) + 1e-3, 0.5 * math.cos(t),
+                        ReferenceSample(math.sin(t), math.cos(t), -math.sin(t)), 1e-3)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--repeats', type=int, default=7)
-    parser.add_argument('--runs', type=int, default=100)
+    parser.add_argument('--runs', type=int, help='runs of a batch (default 100; --only: 1)')
     parser.add_argument('--seconds', type=float, default=2.0)
+    parser.add_argument('--only', metavar='SCENARIO:LAW')
+    parser.add_argument('--steps', type=int, default=2000)
     args = parser.parse_args()
+    if args.only:
+        only_steps(args.only, args.steps, args.runs or 1)
+        return
     report = {'step_us': {f'{n}:{law}': step_us(n, law, args.repeats, args.seconds)
                           for n, law in STEP_CASES},
               'floor_us': floor_us(args.repeats, 2000),
               'batched_run_steps_per_s': {
-                  f'{n}:{c}': batched_run_steps(n, c, max(1, args.repeats // 2), args.runs,
-                                                args.seconds)
+                  f'{n}:{c}': batched_run_steps(n, c, max(1, args.repeats // 2),
+                                                args.runs or 100, args.seconds)
                   for n, c in BATCH_CASES}}
     print(json.dumps(report))
 
