@@ -73,7 +73,6 @@ def saturation(u: float, low: float, high: float) -> Tuple[float, float]:
 class OneRun:
     """The operations of one run: floats, ``math``, ``np.dot``."""
 
-    size = None
     sqrt = staticmethod(math.sqrt)
     tanh = staticmethod(math.tanh)
     copysign = staticmethod(math.copysign)
