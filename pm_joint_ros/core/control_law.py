@@ -42,9 +42,9 @@ from typing import Any, Dict, NamedTuple, Optional, Sequence, Tuple
 import numpy as np
 
 from .deadzone import DeadZone
-from .deadzone_inverse import AdaptiveDeadZoneInverse, InverseBounds, InverseGains, Ops
+from .deadzone_inverse import AdaptiveDeadZoneInverse, InverseBounds, InverseGains
 from .network import sigmoid
-from .operations import ONE_RUN, Runs
+from .operations import ONE_RUN, Ops, Runs
 from .parameter_fields import check_fields, parameter
 from .reference import ReferenceSample
 

@@ -43,14 +43,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from operator import attrgetter
-from typing import Any, NamedTuple, Optional, Sequence, Tuple, Union
+from typing import Any, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .operations import ONE_RUN, OneRun, Runs
+from .operations import ONE_RUN, Ops, Runs
 from .parameter_fields import ParameterError, check_fields, parameter
-
-Ops = Union[OneRun, Runs]
 
 
 @dataclass(frozen=True)

@@ -49,8 +49,7 @@ from typing import Any, Deque, Sequence, Tuple, Union
 import numpy as np
 
 from .control_law import ControlLaw, ControlOutput, OracleInverse
-from .deadzone_inverse import Ops
-from .operations import ONE_RUN, Runs
+from .operations import ONE_RUN, Ops, Runs
 from .parameter_fields import check_fields, parameter
 from .reference import ReferenceSample
 from .safeguard import SafeguardedController

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 import operator
-from typing import Any, Callable, Iterable, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Iterable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -214,3 +214,6 @@ class Runs:
     def each_run(function: Callable[..., Any], *values: np.ndarray) -> List:
         """``function`` of each run's values: a list of B results."""
         return [function(*row) for row in zip(*values)]
+
+
+Ops = Union[OneRun, Runs]     # what the controller's classes are written over
