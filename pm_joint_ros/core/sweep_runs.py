@@ -38,6 +38,7 @@ from .study_runs import ROW_KEYS, controller_for, row, run
 from .uncertainty import BAR_METRICS, UncertaintySet
 
 Row = Dict[str, object]
+RunOf = Tuple[UncertaintySet, int]     # a run: its set and its id in the set
 SWEEP_KEYS = ('run', 'sweep_seed', 'draw')
 CHUNK = 100                           # runs per task (and per batch)
 PERCENTILES = (5, 50, 95)
@@ -66,33 +67,40 @@ def _sweep_row(uset: UncertaintySet, run_id: int, scenario: Scenario,
 
 
 def run_chunk(uset: UncertaintySet, run_ids: Sequence[int], batched: bool = True) -> List[Row]:
-    """The rows of some runs: a backend's task.
+    """The rows of some runs: a backend's task."""
+    return rows_of([(uset, i) for i in run_ids], batched)
 
-    The runs of one batch key (``batch.batch_key``: control period, plant form, law, network
-    and observer sizes) go through ``simulate_batch`` together, bit-identical to their scalar
+
+def rows_of(runs: Sequence[RunOf], batched: bool = True) -> List[Row]:
+    """The rows of runs ``(set, run id)``, of one set or of several (a tune's candidates).
+
+    The runs of one duration and batch key (``batch.batch_key``: control period, plant form,
+    law, network and observer sizes) go through ``simulate_batch`` together, bit-identical to their scalar
     runs; a run alone in its key, or one the batched core cannot take, runs by itself.
     """
-    if not batched or len(run_ids) < 2:
-        return [run_one(uset, i)[0] for i in run_ids]
-    drawn = [uset.scenario_of(i) for i in run_ids]
+    if not batched or len(runs) < 2:
+        return [run_one(uset, i)[0] for uset, i in runs]
+    drawn = [uset.scenario_of(i) for uset, i in runs]
     setups = [build_plant(s.plant) for s, _ in drawn]
-    controllers = [controller_for(s, uset.controller, o) for s, o in drawn]
+    controllers = [controller_for(s, uset.controller, o)
+                   for (s, o), (uset, _) in zip(drawn, runs)]
     groups: Dict[Hashable, List[int]] = {}
     for j, ((scenario, _), setup, controller) in enumerate(zip(drawn, setups, controllers)):
         key = batch_key(setup, controller, scenario.control_rate)
-        groups.setdefault(key if key is not None else ('alone', j), []).append(j)
+        groups.setdefault(('alone', j) if key is None else (runs[j][0].duration, key),
+                          []).append(j)
     rows: Dict[int, Row] = {}
     for members in groups.values():
         if len(members) < 2:
-            rows.update((run_ids[j], run_one(uset, run_ids[j])[0]) for j in members)
+            rows.update((j, run_one(*runs[j])[0]) for j in members)
             continue
         results = simulate_batch([setups[j] for j in members],
                                  [controllers[j] for j in members],
                                  [build_reference(drawn[j][0].controller) for j in members],
-                                 drawn[members[0]][0].control_rate, uset.duration)
-        rows.update((run_ids[j], _sweep_row(uset, run_ids[j], drawn[j][0], result))
+                                 drawn[members[0]][0].control_rate, runs[members[0]][0].duration)
+        rows.update((j, _sweep_row(runs[j][0], runs[j][1], drawn[j][0], result))
                     for j, result in zip(members, results))
-    return [rows[i] for i in run_ids]
+    return [rows[j] for j in range(len(runs))]
 
 
 def chunks(run_ids: Sequence[int], size: int = CHUNK) -> List[List[int]]:

@@ -80,6 +80,15 @@ class UncertaintySet:
     duration: float
     bars: Dict[str, float]
     parameters: Tuple[Distribution, ...]
+    fixed: Mapping[str, Value] = dataclasses.field(default_factory=dict)  # over every run
+
+    def with_fixed(self, values: Mapping[str, Value]) -> 'UncertaintySet':
+        """The same set and draws with ``values`` (a tune's candidate gains) in every run."""
+        return dataclasses.replace(self, fixed={**self.fixed, **values})
+
+    def with_seed(self, seed: int) -> 'UncertaintySet':
+        """The same set drawn from another seed (fresh draws, as for a certification)."""
+        return dataclasses.replace(self, seed=seed)
 
     @property
     def grid(self) -> List[Tuple[Value, ...]]:
@@ -125,9 +134,10 @@ class UncertaintySet:
     def scenario_of(self, run: int) -> Tuple[Scenario, Dict[str, Value]]:
         """Run ``run``'s scenario (the sampled values in its sections) and controller overrides.
 
-        The overrides are the sampled controller values, which go over a preset's gains too.
+        The overrides are the sampled and the fixed controller values, which go over a preset's
+        gains too.
         """
-        sampled = self.values(run)
+        sampled = {**self.values(run), **self.fixed}
         plant_names = {s.name for s in NODE_PARAMETERS['plant']}
         controller_names = {s.name for s in NODE_PARAMETERS['controller']}
         overrides = {k: v for k, v in sampled.items() if k in controller_names}
