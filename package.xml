@@ -27,6 +27,9 @@
        rosdistro's python.yaml here) -->
   <exec_depend>python3-dask</exec_depend>
   <exec_depend>python3-distributed</exec_depend>
+  <!-- tune: scipy has its rosdep key; optuna and cmaes have none and come from PyPI, pinned in
+       requirements.txt -->
+  <exec_depend>python3-scipy</exec_depend>
   <!-- rosbags (record, plot) and, for the tests, mcap and mcap-ros2-support have no rosdep
        key: they come from PyPI, pinned in requirements*.txt (README, "Building with colcon"). -->
 

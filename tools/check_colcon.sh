@@ -28,7 +28,7 @@ source .venv/bin/activate
 export AMENT_PREFIX_PATH="$VIRTUAL_ENV"
 (cd "$ws" && colcon build --event-handlers console_cohesion- > build.log 2>&1) || { cat "$ws/build.log"; exit 1; }
 prefix="$ws/install/pm_joint_ros"
-for exe in plant controller sil study bench record plot; do
+for exe in plant controller sil study sweep tune bench record plot; do
     test -x "$prefix/lib/pm_joint_ros/$exe" || { echo "missing lib/pm_joint_ros/$exe"; exit 1; }
 done
 test -f "$prefix/share/ament_index/resource_index/packages/pm_joint_ros"

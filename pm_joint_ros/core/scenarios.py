@@ -23,7 +23,7 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, Union
+from typing import Any, Dict, Sequence, Union
 
 import yaml
 
@@ -56,6 +56,16 @@ def read_yaml(path: Path, what: str) -> Any:
         where = f' at line {mark.line + 1}' if mark is not None else ''
         raise ParameterError(f'{path}: malformed YAML{where}: '
                              f'{getattr(err, "problem", None) or err}') from None
+
+
+def check_entries(document: Any, keys: Sequence[str]) -> Dict[str, Any]:
+    """``document`` if it is a mapping of some of ``keys``; ParameterError naming the first other."""
+    if not isinstance(document, dict):
+        raise ParameterError('expected a mapping with ' + ', '.join(keys))
+    unknown = sorted(set(document) - set(keys))
+    if unknown:
+        raise ParameterError(f"unknown entry '{unknown[0]}': expected one of " + ', '.join(keys))
+    return document
 
 
 def read_parameter_file(path: Union[str, Path]) -> Dict[str, Dict[str, Any]]:

@@ -49,25 +49,35 @@ ROW_KEYS = ('scenario', 'controller', 'gains', 'control_rate', 'duration') + DEA
     + METRIC_KEYS + COMPENSATION_KEYS
 
 
-def controller_for(scenario: Scenario, name: str,
-                   overrides: Optional[Mapping[str, Value]] = None):
-    """The study's controller ``name`` (CONTROLLERS), built from the scenario's controller values.
+def controller_values(scenario: Scenario, name: str,
+                      overrides: Optional[Mapping[str, Value]] = None) -> Dict[str, Value]:
+    """The controller parameter values of the study's controller ``name`` (CONTROLLERS).
 
     ``file`` is the scenario's own controller. ``LAW:PRESET`` is LAW with PRESET's gains over the
     scenario's other controller values (so the valve's command_limit and the velocity_source
-    hold for every row); ``oracle_inverse:default`` is ``nn_no_compensator`` followed by the
-    exact inverse of the scenario's true dead-zone. ``overrides`` (a sweep's sampled controller
-    values) go over everything, the preset's gains too.
+    hold for every row). ``overrides`` (a sweep's sampled controller values) go over everything,
+    the preset's gains too.
     """
     overrides = dict(overrides or {})
     if name == FILE:
-        values = {**scenario.controller, **overrides}
-        return build_estimating_controller(values, build_controller(values))
+        return {**scenario.controller, **overrides}
     if name not in PRESET_CONTROLLERS:
         raise ParameterError(f"controller {name!r} must be one of {', '.join(CONTROLLERS)}")
     law, preset = PRESET_CONTROLLERS[name]
-    values = {**scenario.controller, **dataclasses.asdict(PRESETS[preset]), 'law': law.value,
-              'preset': preset, **overrides}
+    return {**scenario.controller, **dataclasses.asdict(PRESETS[preset]), 'law': law.value,
+            'preset': preset, **overrides}
+
+
+def controller_for(scenario: Scenario, name: str,
+                   overrides: Optional[Mapping[str, Value]] = None):
+    """The study's controller ``name`` built from ``controller_values``.
+
+    ``oracle_inverse:default`` is ``nn_no_compensator`` followed by the exact inverse of the
+    scenario's true dead-zone.
+    """
+    values = controller_values(scenario, name, overrides)
+    if name == FILE:
+        return build_estimating_controller(values, build_controller(values))
     law = build_oracle(values, build_plant(scenario.plant).actuator.deadzone) \
         if name.startswith(ORACLE) else build_controller(values)
     return build_estimating_controller(values, law)

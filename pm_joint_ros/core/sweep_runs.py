@@ -23,6 +23,7 @@ of a run come from its own generator, ``uncertainty.py``).
 """
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import os
@@ -75,8 +76,9 @@ def rows_of(runs: Sequence[RunOf], batched: bool = True) -> List[Row]:
     """The rows of runs ``(set, run id)``, of one set or of several (a tune's candidates).
 
     The runs of one duration and batch key (``batch.batch_key``: control period, plant form,
-    law, network and observer sizes) go through ``simulate_batch`` together, bit-identical to their scalar
-    runs; a run alone in its key, or one the batched core cannot take, runs by itself.
+    law, network and observer sizes) go through ``simulate_batch`` together, bit-identical to
+    their scalar runs; a run alone in its key, or one the batched core cannot take, runs by
+    itself.
     """
     if not batched or len(runs) < 2:
         return [run_one(uset, i)[0] for uset, i in runs]
@@ -129,6 +131,27 @@ def local_cluster(workers: Optional[int] = None):
                             silence_logs=logging.ERROR)
 
 
+@contextlib.contextmanager
+def dask_client(workers: Optional[int] = None, scheduler: Optional[str] = None,
+                client: Any = None) -> Iterator[Any]:
+    """``client``, or a client of ``scheduler``, or of a LocalCluster of ``workers`` processes.
+
+    What it starts (a client, a LocalCluster) it closes at the end.
+    """
+    from distributed import Client
+    if client is not None:
+        yield client
+        return
+    cluster = None if scheduler else local_cluster(workers)
+    own = Client(scheduler) if scheduler else Client(cluster)
+    try:
+        yield own
+    finally:
+        own.close()
+        if cluster is not None:
+            cluster.close()
+
+
 def run_dask(uset: UncertaintySet, run_ids: Sequence[int], size: int = CHUNK,
              workers: Optional[int] = None, scheduler: Optional[str] = None,
              client: Any = None,
@@ -139,28 +162,18 @@ def run_dask(uset: UncertaintySet, run_ids: Sequence[int], size: int = CHUNK,
     closed at the end; ``on_client`` is called with the client once the chunks are submitted.
     Stopping the iteration (Ctrl-C) cancels the chunks not finished.
     """
-    from distributed import Client, as_completed
-    cluster = None
-    own = client is None
-    if own:
-        if scheduler:
-            client = Client(scheduler)
-        else:
-            cluster = local_cluster(workers)
-            client = Client(cluster)
-    futures = [client.submit(run_chunk, uset, ids, pure=False) for ids in chunks(run_ids, size)]
-    try:
-        if on_client is not None:
-            on_client(client)
-        for future in as_completed(futures):
-            yield future.result()
-            future.release()
-    finally:
-        client.cancel([f for f in futures if not f.done()])
-        if own:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+    from distributed import as_completed
+    with dask_client(workers, scheduler, client) as client:
+        futures = [client.submit(run_chunk, uset, ids, pure=False)
+                   for ids in chunks(run_ids, size)]
+        try:
+            if on_client is not None:
+                on_client(client)
+            for future in as_completed(futures):
+                yield future.result()
+                future.release()
+        finally:
+            client.cancel([f for f in futures if not f.done()])
 
 
 def passes(r: Row, bars: Dict[str, float]) -> Dict[str, bool]:
@@ -174,7 +187,7 @@ def failed(r: Row, bars: Dict[str, float]) -> bool:
     return bool(r['diverged']) or not all(passes(r, bars).values())
 
 
-def _excess(r: Row, bars: Dict[str, float]) -> float:
+def excess(r: Row, bars: Dict[str, float]) -> float:
     """How far outside its bars a run is: the largest metric / bound (inf if diverged)."""
     if r['diverged']:
         return math.inf
@@ -198,7 +211,7 @@ def summarize(uset: UncertaintySet, rows: Sequence[Row]) -> Dict[str, object]:
     joint = [not failed(r, bars) for r in rows]
     summary['pass_rate_joint'] = sum(joint) / n if n else None
     summary['passed'] = sum(joint)
-    worst = sorted((r for r in rows if failed(r, bars)), key=lambda r: -_excess(r, bars))
+    worst = sorted((r for r in rows if failed(r, bars)), key=lambda r: -excess(r, bars))
     summary['worst_runs'] = [r['run'] for r in worst[:WORST_RUNS]]
     metrics: Dict[str, object] = {}
     for key in BAR_METRICS:

@@ -47,7 +47,7 @@ import numpy as np
 from .metrics import COMPENSATION_KEYS, METRIC_KEYS
 from .parameter_fields import ParameterError, ParameterSpec, Value
 from .parameters import NODE_PARAMETERS, build_controller, build_plant
-from .scenarios import Scenario, load_scenario, read_yaml, scenario_path
+from .scenarios import Scenario, check_entries, load_scenario, read_yaml, scenario_path
 from .study_runs import CONTROLLERS
 
 RANDOM_KINDS = ('uniform', 'log_uniform', 'choice', 'scale_uniform')
@@ -186,7 +186,8 @@ def _number(value: Any) -> bool:
         and math.isfinite(value)
 
 
-def _distribution(name: str, given: Any, scenario: Scenario) -> Distribution:
+def distribution(name: str, given: Any, scenario: Scenario) -> Distribution:
+    """The checked distribution ``{KIND: values}`` of parameter ``name``; ParameterError."""
     spec = _spec(name)
     if spec is None:
         known = sorted({s.name for specs in NODE_PARAMETERS.values() for s in specs})
@@ -247,12 +248,7 @@ def load_uncertainty_set(path: Union[str, Path]) -> UncertaintySet:
     path = Path(path)
     document = read_yaml(path, 'sweep file')
     try:
-        if not isinstance(document, dict):
-            raise ParameterError('expected a mapping with ' + ', '.join(KEYS))
-        unknown = sorted(set(document) - set(KEYS))
-        if unknown:
-            raise ParameterError(f"unknown entry '{unknown[0]}': expected one of "
-                                 + ', '.join(KEYS))
+        check_entries(document, KEYS)
         if 'scenario' not in document:
             raise ParameterError("no 'scenario' entry: expected a scenario name or file")
         scenario = load_scenario(scenario_path(_field(document, 'scenario', str, '')))
@@ -272,9 +268,9 @@ def load_uncertainty_set(path: Union[str, Path]) -> UncertaintySet:
         bars = _bars(document.get('bars', {}))
         given = _field(document, 'parameters', dict, {})
         parameters = []
-        for name, distribution in given.items():
+        for name, declared in given.items():
             try:
-                parameters.append(_distribution(str(name), distribution, scenario))
+                parameters.append(distribution(str(name), declared, scenario))
             except ParameterError as err:
                 message = str(err)
                 raise ParameterError(message if f"'{name}'" in message
