@@ -59,7 +59,7 @@ def read_yaml(path: Path, what: str) -> Any:
 
 
 def check_entries(document: Any, keys: Sequence[str]) -> Dict[str, Any]:
-    """``document`` if it is a mapping of some of ``keys``; ParameterError naming the first other."""
+    """``document`` if a mapping of some of ``keys``; ParameterError naming the first other."""
     if not isinstance(document, dict):
         raise ParameterError('expected a mapping with ' + ', '.join(keys))
     unknown = sorted(set(document) - set(keys))

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""tune: the scores, the bound, the same trials on any backend, a killed tune resumed, bad input."""
+"""tune: the scores, the bound, one result on any backend, a killed tune resumed, bad files."""
 import csv
 import json
 import math
