@@ -14,7 +14,7 @@
 
 """A tune file, and how a candidate's gains are scored on an uncertainty set and certified.
 
-    sweep: config/sweeps/real_actuator.yaml   # the set: scenario, controller, draws' seed, bars
+    sweep: ../sweeps/real_actuator.yaml  # the set (scenario, controller, seed, bars), from here
     gains:                                     # searched, in the sweep file's distribution syntax
       alpha: {log_uniform: [0.5, 5.0]}
       k: {uniform: [4.0, 24.0]}
@@ -193,7 +193,7 @@ def load_tune_file(path: Union[str, Path]) -> TuneSettings:
         seed = _integer(document, 'seed', 0, 0)
         objective = parse_objective(document.get('objective', 'cvar_0.9'))
         sweep_path = Path(document['sweep'])
-        if not sweep_path.is_absolute() and not sweep_path.exists():
+        if (path.parent / sweep_path).exists():      # relative to the tune file, else as given
             sweep_path = path.parent / sweep_path
     except ParameterError as err:
         raise ParameterError(f'{path}: {err}') from None
