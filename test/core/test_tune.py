@@ -27,7 +27,7 @@ import pytest
 
 from pm_joint_ros import tune
 from pm_joint_ros.core.scenarios import load_scenario
-from pm_joint_ros.core.study_runs import controller_for, row, run
+from pm_joint_ros.core.study_runs import controller_for, controller_values, row, run
 from pm_joint_ros.core.tuning import cvar, fail_fraction, failure_bound, load_tune_file
 
 # Case 1 with its dead-zone drawn; 1 s runs, so that a tune of a few trials takes seconds
@@ -194,3 +194,12 @@ def test_a_finished_tune_is_not_overwritten_and_resumes_only_with_its_own_file(t
     assert 'not the tune file' in capsys.readouterr().err
     assert math.isfinite(float(trials_of(out)[0]['loss']))
     assert os.path.getsize(out / 'study.db') > 0
+
+
+@pytest.mark.parametrize('name', ['real_actuator', 'realistic_joint'])
+def test_the_shipped_tune_files_load_and_start_from_their_controllers_gains(name):
+    settings = load_tune_file(Path(__file__).parents[2] / 'config' / 'tune' / f'{name}.yaml')
+    assert (settings.trials, settings.draws, settings.certify) == (200, 64, 300)
+    baseline = tune.baseline_gains(settings)
+    values = controller_values(settings.uset.scenario, settings.uset.controller)
+    assert baseline == {d.name: values[d.name] for d in settings.gains}   # inside the ranges
