@@ -16,14 +16,18 @@
 from __future__ import annotations
 
 import math
-from typing import Dict, Optional, Sequence
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 STEADY_STATE_START = 5.0   # s: the steady-state window is t >= 5 s
+# the windows a long run is judged over for drift: [20, 40), [40, 60), ... s, each whole
+WINDOW_START = 20.0        # s: after the transient
+WINDOW_LENGTH = 20.0       # s: as long as the 20 s runs the bars were set on
 
 METRIC_KEYS = ('rms_e1', 'rms_e1_ss', 'max_e1_ss', 't_settle_005', 't_settle_001',
                'rms_u', 'max_u', 'rms_v', 'max_v', 'tv_u_ss',
+               'rms_e1_worst_window', 'tv_u_worst_window',
                'norm_Va', 'norm_Vb', 'norm_Wb', 'zeta', 'diverged', 'diverged_at')
 
 
@@ -51,6 +55,33 @@ def total_variation_rate(t: np.ndarray, u: np.ndarray) -> Optional[float]:
     return float(np.sum(np.abs(np.diff(u))) / (t[-1] - t[0]))
 
 
+def windows(t: np.ndarray, start: float = WINDOW_START,
+            length: float = WINDOW_LENGTH) -> List[np.ndarray]:
+    """Masks of the whole windows [start + i length, start + (i + 1) length) the samples cover.
+
+    The run covers its last sample's period too (a 600 s run at 1 kHz ends at t = 599.999 s and
+    holds [580, 600)); a tail shorter than a window is left out. A run too short for one whole
+    window has the steady-state window (t >= STEADY_STATE_START) as its only one.
+    """
+    end = t[-1] + (t[-1] - t[0]) / (t.size - 1) if t.size > 1 else -math.inf
+    count = int(math.floor((end - start) / length + 1e-9)) if end > start else 0
+    if count < 1:
+        return [t >= STEADY_STATE_START]
+    return [(t >= start + i * length) & (t < start + (i + 1) * length) for i in range(count)]
+
+
+def worst_window(t: np.ndarray, e1: np.ndarray, u: np.ndarray
+                 ) -> Tuple[Optional[float], Optional[float]]:
+    """The largest RMS of e1 and the largest total variation rate of u over ``windows(t)``.
+
+    Each is its own window's worst (they may be different windows); None without samples.
+    """
+    masks = windows(t)
+    rms = [x for x in (_rms(e1[w]) for w in masks) if x is not None]
+    tv = [x for x in (total_variation_rate(t[w], u[w]) for w in masks) if x is not None]
+    return max(rms, default=None), max(tv, default=None)
+
+
 def compute_metrics(t: Sequence[float], e1: Sequence[float], u: Sequence[float],
                     v: Sequence[float], norms: Optional[Dict[str, Optional[float]]] = None,
                     diverged_at: Optional[float] = None) -> Dict[str, object]:
@@ -67,6 +98,7 @@ def compute_metrics(t: Sequence[float], e1: Sequence[float], u: Sequence[float],
         'rms_u': _rms(u), 'max_u': _max_abs(u), 'rms_v': _rms(v), 'max_v': _max_abs(v),
         'tv_u_ss': total_variation_rate(t[ss], u[ss]),
     }
+    metrics['rms_e1_worst_window'], metrics['tv_u_worst_window'] = worst_window(t, e1, u)
     norms = norms or {}
     for key in ('norm_Va', 'norm_Vb', 'norm_Wb', 'zeta'):
         value = norms.get(key)
