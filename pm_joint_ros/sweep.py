@@ -48,7 +48,7 @@ import numpy as np
 
 from .core.parameters import ParameterError
 from .core.run_samples import RUN_TRACE_KEYS
-from .core.sweep_runs import (CHUNK, Row, columns, failed, run_dask, run_local, run_one,
+from .core.sweep_runs import (Row, columns, failed, run_dask, run_local, run_one,
                               summarize)
 from .core.uncertainty import BAR_METRICS, UncertaintySet, load_uncertainty_set
 from .output.tables import markdown_table
@@ -124,7 +124,7 @@ def read_rows(out: Path) -> List[Row]:
 
 
 def sweep(uset: UncertaintySet, out: Path, backend: str = 'dask', workers: Optional[int] = None,
-          scheduler: Optional[str] = None, chunk: int = CHUNK, progress: bool = True,
+          scheduler: Optional[str] = None, chunk: Optional[int] = None, progress: bool = True,
           **dask_options) -> List[Row]:
     """Run every run of ``uset``, writing the rows as they come; the rows, by run id.
 
@@ -206,7 +206,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--scheduler', default=None, metavar='ADDR',
                         help='a running Dask scheduler, e.g. tcp://HOST:8786')
     parser.add_argument('--backend', choices=('dask', 'local'), default='dask')
-    parser.add_argument('--chunk', type=int, default=CHUNK, help='runs per task')
+    parser.add_argument('--chunk', type=int, default=None,
+                        help="runs per task (default: a worker's share of the runs in one "
+                        'batch, as memory allows)')
     parser.add_argument('--rerun', type=int, default=None, metavar='ID',
                         help='re-run one run with its trace and figure, print its metrics')
     parser.add_argument('--traces-for', type=int, nargs='+', default=[], metavar='ID',
@@ -217,7 +219,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help="scatter.png's one or two parameters (default: the first two)")
     parser.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
     args = parser.parse_args(argv)
-    if args.workers is not None and args.workers < 0 or args.chunk < 1:
+    if args.workers is not None and args.workers < 0 or args.chunk is not None and args.chunk < 1:
         parser.error('--workers takes N >= 0 and --chunk RUNS >= 1')
     try:
         uset = load_uncertainty_set(args.file)
@@ -240,8 +242,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     backend = 'local' if args.workers == 0 else args.backend
     where = 'this process' if backend == 'local' else args.scheduler or \
         f'a LocalCluster of {args.workers or os.cpu_count()} worker processes'
+    chunking = f'chunks of {args.chunk}' if args.chunk else 'a batch per worker'
     print(f'sweep: {uset.runs} runs of {uset.duration:g} s, {uset.scenario.name} x '
-          f'{uset.controller}, chunks of {args.chunk} on {where}', file=sys.stderr)
+          f'{uset.controller}, {chunking} on {where}', file=sys.stderr)
     started = time.perf_counter()
     interrupted = False
     try:

@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pm_joint_ros.core.network import sigmoid
+from pm_joint_ros.benchmarks.harness import law_floor_us
 from pm_joint_ros.core.parameters import (build_controller, build_estimating_controller,
                                           build_reference)
 from pm_joint_ros.core.safeguard import SafeguardedController
@@ -69,23 +69,6 @@ def step_us(name: str, law: str, repeats: int, seconds: float) -> float:
         for k in range(len(y1)):
             controller.step(y1[k], y2[k], refs[k], dt)
         times.append((time.perf_counter() - start) / len(y1) * 1e6)
-    return float(np.median(times))
-
-
-def floor_us(repeats: int, steps: int) -> float:
-    """NN1 (3 x 11) and NN2 (5 x 21): the products into buffers, the sigmoids, the two dots."""
-    w_a, w_b = np.full((3, 11), 0.1), np.full((5, 21), 0.1)
-    y_a, y_b = np.ones(3), np.ones(5)
-    psi_a, psi_b, z_a, z_b = np.ones(12), np.ones(22), np.zeros(11), np.zeros(21)
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(steps):
-            sigmoid(np.dot(y_a, w_a, out=z_a), out=psi_a[:-1])
-            float(np.dot(psi_a, psi_a))
-            sigmoid(np.dot(y_b, w_b, out=z_b), out=psi_b[:-1])
-            float(np.dot(psi_b, psi_b))
-        times.append((time.perf_counter() - start) / steps * 1e6)
     return float(np.median(times))
 
 
@@ -140,7 +123,7 @@ def main() -> None:
         return
     report = {'step_us': {f'{n}:{law}': step_us(n, law, args.repeats, args.seconds)
                           for n, law in STEP_CASES},
-              'floor_us': floor_us(args.repeats, 2000),
+              'floor_us': law_floor_us(args.repeats, 2000),
               'batched_run_steps_per_s': {
                   f'{n}:{c}': batched_run_steps(n, c, max(1, args.repeats // 2),
                                                 args.runs or 100, args.seconds)

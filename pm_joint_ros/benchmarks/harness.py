@@ -29,6 +29,8 @@ from typing import Callable, Dict, Mapping, Sequence
 
 import numpy as np
 
+from ..core.network import sigmoid
+from ..core.operations import ONE_RUN
 from ..core.scenarios import Scenario
 
 STARTUP = 60.0   # s of wall time for child processes to come up and connect
@@ -83,6 +85,27 @@ def busy_loop(iterations: int) -> int:
     for i in range(iterations):
         total += i
     return total
+
+
+def law_floor_us(repeats: int, steps: int) -> float:
+    """The floor of one run's control step, us: the paper's law's NN products alone.
+
+    NN1 (3 x 11) and NN2 (5 x 21) as the law makes them (``ONE_RUN``'s vector-matrix products
+    into buffers, the sigmoids, the two output dot products), without the rest of the step.
+    """
+    w_a, w_b = np.full((3, 11), 0.1), np.full((5, 21), 0.1)
+    y_a, y_b = np.ones(3), np.ones(5)
+    psi_a, psi_b, z_a, z_b = np.ones(12), np.ones(22), np.zeros(11), np.zeros(21)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(steps):
+            psi_a[:-1] = sigmoid(ONE_RUN.vector_matrix(y_a, w_a, out=z_a), out=z_a)
+            ONE_RUN.dot(psi_a, psi_a)
+            sigmoid(ONE_RUN.vector_matrix(y_b, w_b, out=z_b), out=psi_b[:-1])
+            ONE_RUN.dot(psi_b, psi_b)
+        times.append((time.perf_counter() - start) / steps * 1e6)
+    return float(np.median(times))
 
 
 def machine() -> Dict[str, object]:

@@ -15,10 +15,12 @@
 
 """The sweep section: run-steps per second of scalar runs, of a sweep here and on Dask workers.
 
-Today's scalar ``simulate()`` (a study run) and a sweep of random dead-zones in this process, on
-one Dask worker and on a worker per core, with the parallel speed-up of a pure-Python loop on
-the same workers beside it (the machine's ceiling); then scalar and batched runs side by side on
-one core for adaptive_inverse and adaptive_nn on the normalized and the physical plant.
+Today's scalar ``simulate()`` (a study run) and the floor of one run's step (the paper's law's
+NN products alone), then a sweep of random dead-zones with the default chunking (a batch per
+worker) in this process, on one Dask worker and on a worker per core, per core, with the
+parallel speed-up of a pure-Python loop on the same workers beside it (the machine's ceiling);
+then scalar and batched runs side by side on one core for adaptive_inverse and adaptive_nn on
+the normalized and the physical plant.
 """
 from __future__ import annotations
 
@@ -31,10 +33,10 @@ import numpy as np
 
 from ..core.scenarios import load_scenario, Scenario, scenario_path
 from ..core.study_runs import run as study_run
-from ..core.sweep_runs import local_cluster, run_chunk, run_dask, run_local
+from ..core.sweep_runs import chunk_size, local_cluster, run_chunk, run_dask, run_local
 from ..core.uncertainty import Distribution, UncertaintySet
 from ..output.tables import spread_text
-from .harness import BenchRun, busy_loop, repeat, spread, timed
+from .harness import BenchRun, busy_loop, law_floor_us, repeat, spread, timed
 
 CONTROLLER = 'adaptive_inverse:inverse'
 BUSY_LOOP_ITERATIONS = 10_000_000   # per task
@@ -80,12 +82,14 @@ def batched_rows(repeats: int, runs: int, seconds: float) -> List[Dict[str, obje
 
 def sweep_report(scenario: Scenario, repeats: int, runs: int,
                  seconds: float) -> Dict[str, object]:
-    """Run-steps per second: scalar simulate(), the sweep here, on 1 worker and on every core.
+    """Run-steps per second: scalar simulate(), its floor, the sweep here, on 1 and every core.
 
-    The sweep in this process runs its runs one by one (scalar, chunks of 1) and as one batch
-    (the batched core, B = runs); on the workers, in batches of runs / workers. Beside them,
-    the speed-up of a pure-Python loop (two tasks per core) on the same workers: the machine's
-    ceiling. The clusters are started (and their workers warmed by one run) before the timing.
+    The floor: one run's steps per second if a step were only the paper's law's NN products.
+    The sweep in this process runs its runs one by one (scalar, chunks of 1) and with the
+    default chunking (one batch, B = runs); on the workers with the default chunking (a batch
+    per worker). Beside them, the speed-up of a pure-Python loop (two tasks per core) on the
+    same workers: the machine's ceiling. The clusters are started (and their workers warmed
+    by one run) before the timing.
     """
     from distributed import Client
     uset = random_deadzones(scenario, runs, seconds)
@@ -98,10 +102,11 @@ def sweep_report(scenario: Scenario, repeats: int, runs: int,
         'cores': cores, 'spin_iterations': BUSY_LOOP_ITERATIONS,
         'scalar_simulate': repeat(lambda: steps / timed(
             lambda: study_run(one_scenario, CONTROLLER, seconds)), repeats),
+        'floor': repeat(lambda: 1e6 / law_floor_us(1, steps), repeats),
         'sweep_local': repeat(lambda: (runs // 8) * steps / timed(
             lambda: [r for c in run_local(uset, ids[:runs // 8], 1) for r in c]), 1),
         'sweep_local_batched': repeat(lambda: runs * steps / timed(
-            lambda: [r for c in run_local(uset, ids, runs) for r in c]), repeats)}
+            lambda: [r for c in run_local(uset, ids) for r in c]), repeats)}
     loop_seconds: Dict[int, Dict[str, float]] = {}
     for workers in sorted({1, cores}):
         started = time.perf_counter()
@@ -110,10 +115,9 @@ def sweep_report(scenario: Scenario, repeats: int, runs: int,
         try:
             client.gather(client.map(run_chunk, [uset] * workers, [[0]] * workers, pure=False))
             report[f'cluster_start_s_{workers}'] = time.perf_counter() - started
-            chunk = max(1, runs // workers)
+            report[f'chunk_{workers}'] = chunk_size(uset, runs, workers)
             report[f'sweep_workers_{workers}'] = repeat(lambda: runs * steps / timed(
-                lambda: [r for c in run_dask(uset, ids, chunk, client=client) for r in c]),
-                repeats)
+                lambda: [r for c in run_dask(uset, ids, client=client) for r in c]), repeats)
             loop_seconds[workers] = repeat(lambda: timed(lambda: client.gather(client.map(
                 busy_loop, [BUSY_LOOP_ITERATIONS] * (2 * cores), pure=False))), repeats)
         finally:
@@ -135,15 +139,19 @@ def measure(run: BenchRun) -> Dict[str, object]:
 def table(s: Dict[str, object]) -> List[str]:
     cores = s['cores']
     one = s['scalar_simulate']['median']
-    rows = [('scalar simulate(), one run', s['scalar_simulate']),
-            (f"sweep, this process, one by one ({s['runs'] // 8} runs)", s['sweep_local']),
-            (f"sweep, this process, batched (B = {s['runs']})", s['sweep_local_batched']),
-            (f"sweep, 1 Dask worker (B = {s['runs']})", s['sweep_workers_1']),
-            (f"sweep, {cores} Dask workers (B = {s['runs'] // cores})",
-             s[f'sweep_workers_{cores}'])]
+    rows = [('scalar simulate(), one run', s['scalar_simulate'], 1),
+            ("floor: one run's step as the paper's law's NN products alone", s['floor'], 1),
+            (f"sweep, this process, one by one ({s['runs'] // 8} runs)", s['sweep_local'], 1),
+            (f"sweep, this process, default chunking (B = {s['runs']})",
+             s['sweep_local_batched'], 1),
+            (f"sweep, 1 Dask worker, default chunking (B = {s['chunk_1']})",
+             s['sweep_workers_1'], 1),
+            (f"sweep, {cores} Dask workers, default chunking (B = {s[f'chunk_{cores}']})",
+             s[f'sweep_workers_{cores}'], cores)]
     lines = [f"| {s['runs']} runs of {s['seconds_per_run']:g} s, {s['controller']} | "
-             'run-steps per s | x scalar |', '|---|---|---|']
-    lines += [f"| {label} | {spread_text(v)} | {v['median'] / one:.2f} |" for label, v in rows]
+             'run-steps per s | per core | x scalar |', '|---|---|---|---|']
+    lines += [f"| {label} | {spread_text(v)} | {v['median'] / n:.3g} | {v['median'] / one:.2f} |"
+              for label, v, n in rows]
     lines += ['', '| parallel speed-up, 1 -> %d workers | x |' % cores, '|---|---|',
               f"| the sweep | {s['sweep_speedup']:.2f} |",
               f"| a pure-Python loop (the ceiling) | {s['spin_speedup']:.2f} |", '']

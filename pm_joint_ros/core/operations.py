@@ -23,9 +23,13 @@ indexed from their last axis (``x[..., j]``), so one body serves both shapes.
 ``Runs`` gives every run the bits ``ONE_RUN`` gives it. Elementwise ``+ - * /``, ``sqrt``,
 ``copysign`` and comparisons are exact on arrays; these are not, and are done as the one run
 does them: Python's ``max``/``min`` (which keep the first argument on a tie, so the sign of a
-zero), ``math`` functions (numpy's ``sin``, ``cos``, ``tanh`` differ in the last bit on some
-inputs) and dot products (``np.dot`` is BLAS; stacked ``np.matmul`` calls the same routine per
-run, einsum and explicit sums do not).
+zero). The rest is one function for both, applied to one run or to B along the last axes:
+``tanh`` is numpy's (``math.tanh``, libm, differs from numpy's vectorized tanh in the last bit
+on about a third of all inputs; numpy gives a number the bits it gives it inside an array of
+any length), and the products of vectors and matrices are explicit sums in a fixed order
+(``dot``: numpy's ``add.reduce`` of a row, the same for a row of B; ``vector_matrix``,
+``matrix_vector``: term after term). BLAS (``np.dot``) would give each run other bits than a
+product over B runs, and stacked ``np.matmul`` calls it once per run: about 2 us a run.
 """
 from __future__ import annotations
 
@@ -51,14 +55,30 @@ def py_min(a, b) -> np.ndarray:
     return np.where(b < a, b, a)
 
 
-def each(function: Callable[[float], float], x: np.ndarray) -> np.ndarray:
-    """``function`` (of ``math``) per element."""
-    return np.fromiter(map(function, x.tolist()), float, x.size)
+def dot_last(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """sum_j a_j b_j over the last axis (numpy's pairwise sum of each row: one run's bits)."""
+    return np.add.reduce(a * b, axis=-1)
 
 
-def dot_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Per run the ``np.dot`` of two vectors, (B, k) with (B, k)."""
-    return np.matmul(a[:, None, :], b[:, :, None])[:, 0, 0]
+def vector_matrix(x: np.ndarray, a: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """x^T a into ``out``: x (..., k), a (..., k, n); the terms x_j a_j added in order of j."""
+    np.multiply(x[..., 0, None], a[..., 0, :], out=out)
+    for j in range(1, x.shape[-1]):
+        out += x[..., j, None] * a[..., j, :]
+    return out
+
+
+def matrix_vector(a: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """a x: a (..., n, k), x (..., k); the terms a_j x_j (columns of a) added in order of j."""
+    out = a[..., 0] * x[..., 0, None]
+    for j in range(1, x.shape[-1]):
+        out += a[..., j] * x[..., j, None]
+    return out
+
+
+def tanh(x: float) -> float:
+    """numpy's tanh of one number, as a float: the function ``Runs.tanh`` applies per run."""
+    return float(np.tanh(x))
 
 
 def saturation(u: float, low: float, high: float) -> Tuple[float, float]:
@@ -74,7 +94,7 @@ class OneRun:
     """The operations of one run: floats, ``math``, ``np.dot``."""
 
     sqrt = staticmethod(math.sqrt)
-    tanh = staticmethod(math.tanh)
+    tanh = staticmethod(tanh)
     copysign = staticmethod(math.copysign)
     isfinite = staticmethod(math.isfinite)
     maximum = staticmethod(max)
@@ -109,15 +129,16 @@ class OneRun:
     @staticmethod
     def dot(a: np.ndarray, b: np.ndarray) -> float:
         """The dot product of two vectors."""
-        return float(np.dot(a, b))
+        return float(dot_last(a, b))
 
     @staticmethod
     def norm(a: np.ndarray) -> float:
         """The Frobenius norm."""
-        return math.sqrt(float(np.vdot(a, a)))
+        flat = a.reshape(-1)
+        return math.sqrt(float(dot_last(flat, flat)))
 
-    vector_matrix = staticmethod(np.dot)            # x^T a, into ``out``
-    matrix_vector = staticmethod(operator.matmul)   # a x
+    vector_matrix = staticmethod(vector_matrix)     # x^T a, into ``out``
+    matrix_vector = staticmethod(matrix_vector)     # a x
     components = staticmethod(np.ndarray.tolist)    # the entries of a vector, to unpack
 
     @staticmethod
@@ -133,6 +154,7 @@ class Runs:
     """The operations of B runs over a leading axis, each run's bits those of ``OneRun``."""
 
     sqrt = staticmethod(np.sqrt)
+    tanh = staticmethod(np.tanh)
     copysign = staticmethod(np.copysign)
     isfinite = staticmethod(np.isfinite)
     maximum = staticmethod(py_max)
@@ -140,10 +162,6 @@ class Runs:
 
     def __init__(self, size: int) -> None:
         self.size = size
-
-    @staticmethod
-    def tanh(x: np.ndarray) -> np.ndarray:
-        return each(math.tanh, x)
 
     @staticmethod
     def saturation(u: np.ndarray, low: np.ndarray, high: np.ndarray
@@ -189,22 +207,15 @@ class Runs:
         """Row a where the run's condition holds, else row b."""
         return np.where(condition[:, None], a, b)
 
-    dot = staticmethod(dot_rows)
+    dot = staticmethod(dot_last)
 
     @staticmethod
     def norm(a: np.ndarray) -> np.ndarray:
         flat = a.reshape(len(a), -1)
-        return np.sqrt(dot_rows(flat, flat))
+        return np.sqrt(dot_last(flat, flat))
 
-    @staticmethod
-    def vector_matrix(x: np.ndarray, a: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """Per run x^T a, (B, k) with (B, k, n): (B, n); ``out`` is left alone."""
-        return np.matmul(x[:, None, :], a)[:, 0, :]
-
-    @staticmethod
-    def matrix_vector(a: np.ndarray, x: np.ndarray) -> np.ndarray:
-        """Per run a x, (B, n, k) with (B, k): (B, n)."""
-        return np.matmul(a, x[:, :, None])[:, :, 0]
+    vector_matrix = staticmethod(vector_matrix)
+    matrix_vector = staticmethod(matrix_vector)
 
     @staticmethod
     def components(x: np.ndarray) -> np.ndarray:

@@ -22,6 +22,7 @@ scenario file and of ``ros2 param set``, the ROS parameter descriptors, the refu
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any, List, Mapping, Optional, Sequence, Tuple, Type, TypeVar, Union
@@ -114,14 +115,16 @@ def parameter(default: Value, description: str, *, unit: str = '',
     return dataclasses.field(default=default, metadata={_KEY: spec})
 
 
-def _parameter_fields(cls: type) -> List[Tuple[dataclasses.Field, ParameterSpec]]:
+@functools.lru_cache(maxsize=None)
+def _parameter_fields(cls: type) -> Tuple[Tuple[dataclasses.Field, ParameterSpec], ...]:
+    """The parameter fields of ``cls`` and their specs, read once per class (sweeps build many)."""
     found = []
     for f in dataclasses.fields(cls):
         if _KEY in f.metadata:
             meta = dict(f.metadata[_KEY])
             meta['name'] = meta['name'] or f.name
             found.append((f, ParameterSpec(**meta)))
-    return found
+    return tuple(found)
 
 
 def specs_of(*classes: type) -> Tuple[ParameterSpec, ...]:

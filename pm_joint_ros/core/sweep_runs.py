@@ -30,7 +30,7 @@ from typing import Any, Callable, Dict, Hashable, Iterator, List, Optional, Sequ
 
 import numpy as np
 
-from .batch.simulation import batch_key, simulate_batch
+from .batch.simulation import BATCH_KEYS, batch_key, simulate_batch
 from .parameters import build_plant, build_reference
 from .scenarios import Scenario
 from .simulation import SimulationResult
@@ -40,7 +40,9 @@ from .uncertainty import BAR_METRICS, UncertaintySet
 Row = Dict[str, object]
 RunOf = Tuple[UncertaintySet, int]     # a run: its set and its id in the set
 SWEEP_KEYS = ('run', 'sweep_seed', 'draw')
-CHUNK = 100                           # runs per task (and per batch)
+# a batch's traces (BATCH_KEYS, one float per run and step) may take this much memory: it caps
+# the default chunk, a worker's share of the runs (a worker holds one batch at a time)
+BATCH_BYTES = 512 * 2**20
 PERCENTILES = (5, 50, 95)
 LOW_IS_WORSE = ('corr_udl_eta',)      # the compensator's correlation: the lower, the worse
 WORST_RUNS = 10                       # failing runs listed in the summary, the worst first
@@ -75,8 +77,9 @@ def rows_of(runs: Sequence[RunOf], batched: bool = True) -> List[Row]:
     """The rows of runs ``(set, run id)``, of one set or of several (a tune's candidates).
 
     The runs of one duration and batch key (``batch.batch_key``: control period, plant form,
-    law, network and observer sizes) go through ``simulate_batch`` together, bit-identical to their scalar
-    runs; a run alone in its key, or one the batched core cannot take, runs by itself.
+    law, network and observer sizes) go through ``simulate_batch`` together, bit-identical to
+    their scalar runs; a run alone in its key, or one the batched core cannot take, runs by
+    itself.
     """
     if not batched or len(runs) < 2:
         return [run_one(uset, i)[0] for uset, i in runs]
@@ -103,15 +106,31 @@ def rows_of(runs: Sequence[RunOf], batched: bool = True) -> List[Row]:
     return [rows[j] for j in range(len(runs))]
 
 
-def chunks(run_ids: Sequence[int], size: int = CHUNK) -> List[List[int]]:
+def run_bytes(uset: UncertaintySet) -> int:
+    """What one run of ``uset`` adds to a batch: its traces, a float per BATCH_KEYS and step."""
+    steps = max(1, round(uset.duration * uset.scenario.control_rate))
+    return 8 * len(BATCH_KEYS) * steps
+
+
+def chunk_size(uset: UncertaintySet, runs: int, workers: int = 1) -> int:
+    """The default runs per task: ``runs`` in one batch per worker, as BATCH_BYTES allows.
+
+    A batch's step costs about the same whatever its size (numpy calls over arrays of B runs),
+    so the fewer the batches the faster the sweep.
+    """
+    share = math.ceil(runs / max(1, workers))
+    return max(1, min(share, BATCH_BYTES // run_bytes(uset)))
+
+
+def chunks(run_ids: Sequence[int], size: int) -> List[List[int]]:
     """``run_ids`` in consecutive chunks of at most ``size``."""
     return [list(run_ids[k:k + size]) for k in range(0, len(run_ids), size)]
 
 
 def run_local(uset: UncertaintySet, run_ids: Sequence[int],
-              size: int = CHUNK) -> Iterator[List[Row]]:
-    """Each chunk's rows in turn, run in this process."""
-    for ids in chunks(run_ids, size):
+              size: Optional[int] = None) -> Iterator[List[Row]]:
+    """Each chunk's rows in turn, run in this process (chunks of ``chunk_size`` by default)."""
+    for ids in chunks(run_ids, size or chunk_size(uset, len(run_ids))):
         yield run_chunk(uset, ids)
 
 
@@ -129,7 +148,7 @@ def local_cluster(workers: Optional[int] = None):
                             silence_logs=logging.ERROR)
 
 
-def run_dask(uset: UncertaintySet, run_ids: Sequence[int], size: int = CHUNK,
+def run_dask(uset: UncertaintySet, run_ids: Sequence[int], size: Optional[int] = None,
              workers: Optional[int] = None, scheduler: Optional[str] = None,
              client: Any = None,
              on_client: Optional[Callable[[Any], None]] = None) -> Iterator[List[Row]]:
@@ -137,7 +156,8 @@ def run_dask(uset: UncertaintySet, run_ids: Sequence[int], size: int = CHUNK,
 
     Without ``client`` nor ``scheduler`` a LocalCluster of ``workers`` processes is started and
     closed at the end; ``on_client`` is called with the client once the chunks are submitted.
-    Stopping the iteration (Ctrl-C) cancels the chunks not finished.
+    Without ``size``, ``chunk_size`` for the client's worker threads. Stopping the iteration
+    (Ctrl-C) cancels the chunks not finished.
     """
     from distributed import Client, as_completed
     cluster = None
@@ -148,6 +168,7 @@ def run_dask(uset: UncertaintySet, run_ids: Sequence[int], size: int = CHUNK,
         else:
             cluster = local_cluster(workers)
             client = Client(cluster)
+    size = size or chunk_size(uset, len(run_ids), sum(client.nthreads().values()))
     futures = [client.submit(run_chunk, uset, ids, pure=False) for ids in chunks(run_ids, size)]
     try:
         if on_client is not None:

@@ -137,6 +137,18 @@ def test_rows_do_not_depend_on_the_chunk_size(small, tmp_path):
         sweep.sweep(small, tmp_path / 'b', backend='local', chunk=5, progress=False)
 
 
+def test_the_default_chunk_is_a_workers_share_of_the_runs_as_far_as_memory_allows(small):
+    # 2 s at 1 kHz: 5 traces of 2000 floats, 80 kB a run
+    assert sweep_runs.run_bytes(small) == 80_000
+    assert sweep_runs.chunk_size(small, 1000, 2) == 500
+    assert sweep_runs.chunk_size(small, 1001, 2) == 501
+    assert sweep_runs.chunk_size(small, 6) == 6
+    # 20 s: 800 kB a run, 512 MiB hold 671 of them
+    long = dataclasses.replace(small, duration=20.0)
+    assert sweep_runs.chunk_size(long, 1000, 1) == 671
+    assert sweep_runs.chunk_size(long, 1000, 2) == 500
+
+
 def test_the_command_writes_rows_summary_and_figures_and_rerun_prints_its_row(
         tmp_path, capsys):
     path = write(tmp_path, SMALL)

@@ -32,7 +32,7 @@ import numpy as np
 
 from ..deadzone import Actuator
 from ..model import Disturbance, MusclePair, NormalizedPlant, PhysicalPlant, Plant
-from ..operations import column, each, py_max, py_min
+from ..operations import column, py_max, py_min
 from ..sensor import SensorModel
 
 
@@ -89,9 +89,10 @@ class BatchDisturbance(BatchFields):
     def __call__(self, y1: np.ndarray, y2: np.ndarray, t: float):
         if self.none:
             return 0.0
+        # numpy's float64 sin and cos call libm as math does (its tanh is vectorized, operations)
         wave = math.cos(self.frequency[0] * t) if self.one_frequency \
-            else each(math.cos, self.frequency * t)
-        d = self.amplitude * each(math.sin, y1 + y2) * wave
+            else np.cos(self.frequency * t)
+        d = self.amplitude * np.sin(y1 + y2) * wave
         return np.where(self.off, 0.0, d) if self.some_off else d
 
 

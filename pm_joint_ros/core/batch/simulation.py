@@ -140,7 +140,8 @@ def simulate_batch(setups: Sequence[PlantSetup], controllers: Sequence,
     controller = stacked_controller(controllers)
     max_step = setups[0].integration_step
     y1, y2 = column(s.initial_state[0] for s in setups), column(s.initial_state[1] for s in setups)
-    trace = {key: np.zeros((steps, batch)) for key in BATCH_KEYS}
+    times = np.zeros(steps)                                 # every run's t
+    trace = {key: np.zeros((steps, batch)) for key in BATCH_KEYS[1:]}
     done = np.full(batch, steps)
     diverged_at: List[Optional[float]] = [None] * batch
     alive = np.ones(batch, dtype=bool)
@@ -162,7 +163,7 @@ def simulate_batch(setups: Sequence[PlantSetup], controllers: Sequence,
                     diverged_at[i] = t
                     done[i] = k
                 alive &= ok
-            trace['t'][k] = t
+            times[k] = t
             trace['e1'][k] = e1
             trace['u'][k] = out.u
             trace['v'][k] = v
@@ -176,10 +177,12 @@ def simulate_batch(setups: Sequence[PlantSetup], controllers: Sequence,
                 y1, y2 = np.where(alive, y1, 0.0), np.where(alive, y2, 0.0)
     with np.errstate(over='ignore', invalid='ignore'):      # the weights of a diverged run
         every_norms = controller.norms()
+    for key in BATCH_KEYS[1:]:          # a run's samples contiguous, one key at a time
+        trace[key] = np.ascontiguousarray(trace[key].T)
     results = []
     for i, norms in enumerate(every_norms):
         m = int(done[i])
-        run_trace = {key: np.ascontiguousarray(trace[key][:m, i]) for key in BATCH_KEYS}
+        run_trace = {'t': times[:m], **{key: trace[key][i, :m] for key in BATCH_KEYS[1:]}}
         metrics = run_metrics(run_trace, norms, diverged_at[i], m, period, divergence_limit)
         results.append(SimulationResult(run_trace, metrics, {}, int(clamped[i])))
     return results
