@@ -50,7 +50,7 @@ import yaml
 from .core.parameters import ParameterError, Value
 from .core.scenarios import read_parameter_file
 from .core.study_runs import controller_values
-from .core.sweep_runs import RunOf, Row, dask_client, rows_of, summarize
+from .core.sweep_runs import RunOf, Row, chunk_size, dask_client, rows_of, summarize
 from .core.tuning import TuneSettings, failure_bound, load_tune_file
 from .core.uncertainty import BAR_METRICS
 
@@ -89,12 +89,17 @@ class Scorer:
         self.client = client
 
     def rows(self, runs: Sequence[RunOf]) -> List[Row]:
-        """The rows of ``runs`` in order, in one chunk per worker (as few batches as can be)."""
-        if self.client is None:
-            return rows_of(runs)
-        workers = max(1, len(self.client.scheduler_info()['workers']))
-        size = math.ceil(len(runs) / workers)
+        """The rows of ``runs`` in order: one chunk per worker, as few batches as memory allows.
+
+        The chunk size is the sweep's ``chunk_size`` for the first run's set (all of a tune's
+        runs are of one scenario, so of one size).
+        """
+        workers = 1 if self.client is None else \
+            max(1, sum(self.client.nthreads().values()))
+        size = chunk_size(runs[0][0], len(runs), workers)
         parts = [list(runs[k:k + size]) for k in range(0, len(runs), size)]
+        if self.client is None:
+            return [r for part in parts for r in rows_of(part)]
         futures = self.client.map(rows_of, parts, pure=False)
         return [r for part in self.client.gather(futures) for r in part]
 

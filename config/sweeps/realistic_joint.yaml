@@ -1,8 +1,8 @@
-# The realistic joint with its parameters and its dead-zone both drawn: physical_encoder (the
-# physical pair behind the 12 V valve, the 16-bit encoder one period late, no velocity sensor)
-# with inertia, damping, lever radius and k0 each x U[0.7, 1.3] (as real_actuator.yaml) and the
-# breakpoints and slopes drawn as the random dead-zone sets draw them; the scenario file's own
-# controller; the realistic joint's bars (docs/actuator_sensor.md).
+# The realistic joint (physical_encoder: the valve, the 16-bit encoder one period late, the
+# observer) under the scenario file's own controller, its joint drawn as real_actuator.yaml draws
+# it (inertia, damping, lever radius and k0 each scaled by a uniform factor in [0.7, 1.3]) and its
+# dead-zone as the random dead-zone sets draw it; the bars of docs/actuator_sensor.md for
+# physical_encoder.
 scenario: physical_encoder
 controller: file
 count: 1000

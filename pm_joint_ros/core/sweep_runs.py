@@ -31,7 +31,7 @@ from typing import Any, Callable, Dict, Hashable, Iterator, List, Optional, Sequ
 
 import numpy as np
 
-from .batch.simulation import batch_key, simulate_batch
+from .batch.simulation import BATCH_KEYS, batch_key, simulate_batch
 from .parameters import build_plant, build_reference
 from .scenarios import Scenario
 from .simulation import SimulationResult
@@ -41,7 +41,9 @@ from .uncertainty import BAR_METRICS, UncertaintySet
 Row = Dict[str, object]
 RunOf = Tuple[UncertaintySet, int]     # a run: its set and its id in the set
 SWEEP_KEYS = ('run', 'sweep_seed', 'draw')
-CHUNK = 100                           # runs per task (and per batch)
+# a batch's traces (BATCH_KEYS, one float per run and step) may take this much memory: it caps
+# the default chunk, a worker's share of the runs (a worker holds one batch at a time)
+BATCH_BYTES = 512 * 2**20
 PERCENTILES = (5, 50, 95)
 LOW_IS_WORSE = ('corr_udl_eta',)      # the compensator's correlation: the lower, the worse
 WORST_RUNS = 10                       # failing runs listed in the summary, the worst first
@@ -105,15 +107,31 @@ def rows_of(runs: Sequence[RunOf], batched: bool = True) -> List[Row]:
     return [rows[j] for j in range(len(runs))]
 
 
-def chunks(run_ids: Sequence[int], size: int = CHUNK) -> List[List[int]]:
+def run_bytes(uset: UncertaintySet) -> int:
+    """What one run of ``uset`` adds to a batch: its traces, a float per BATCH_KEYS and step."""
+    steps = max(1, round(uset.duration * uset.scenario.control_rate))
+    return 8 * len(BATCH_KEYS) * steps
+
+
+def chunk_size(uset: UncertaintySet, runs: int, workers: int = 1) -> int:
+    """The default runs per task: ``runs`` in one batch per worker, as BATCH_BYTES allows.
+
+    A batch's step costs about the same whatever its size (numpy calls over arrays of B runs),
+    so the fewer the batches the faster the sweep.
+    """
+    share = math.ceil(runs / max(1, workers))
+    return max(1, min(share, BATCH_BYTES // run_bytes(uset)))
+
+
+def chunks(run_ids: Sequence[int], size: int) -> List[List[int]]:
     """``run_ids`` in consecutive chunks of at most ``size``."""
     return [list(run_ids[k:k + size]) for k in range(0, len(run_ids), size)]
 
 
 def run_local(uset: UncertaintySet, run_ids: Sequence[int],
-              size: int = CHUNK) -> Iterator[List[Row]]:
-    """Each chunk's rows in turn, run in this process."""
-    for ids in chunks(run_ids, size):
+              size: Optional[int] = None) -> Iterator[List[Row]]:
+    """Each chunk's rows in turn, run in this process (chunks of ``chunk_size`` by default)."""
+    for ids in chunks(run_ids, size or chunk_size(uset, len(run_ids))):
         yield run_chunk(uset, ids)
 
 
@@ -152,7 +170,7 @@ def dask_client(workers: Optional[int] = None, scheduler: Optional[str] = None,
             cluster.close()
 
 
-def run_dask(uset: UncertaintySet, run_ids: Sequence[int], size: int = CHUNK,
+def run_dask(uset: UncertaintySet, run_ids: Sequence[int], size: Optional[int] = None,
              workers: Optional[int] = None, scheduler: Optional[str] = None,
              client: Any = None,
              on_client: Optional[Callable[[Any], None]] = None) -> Iterator[List[Row]]:
@@ -160,10 +178,12 @@ def run_dask(uset: UncertaintySet, run_ids: Sequence[int], size: int = CHUNK,
 
     Without ``client`` nor ``scheduler`` a LocalCluster of ``workers`` processes is started and
     closed at the end; ``on_client`` is called with the client once the chunks are submitted.
-    Stopping the iteration (Ctrl-C) cancels the chunks not finished.
+    Without ``size``, ``chunk_size`` for the client's worker threads. Stopping the iteration
+    (Ctrl-C) cancels the chunks not finished.
     """
     from distributed import as_completed
     with dask_client(workers, scheduler, client) as client:
+        size = size or chunk_size(uset, len(run_ids), sum(client.nthreads().values()))
         futures = [client.submit(run_chunk, uset, ids, pure=False)
                    for ids in chunks(run_ids, size)]
         try:
