@@ -24,6 +24,7 @@ The controller (each written once, for one run and for B runs over ``operations`
     ``control_law``: the laws, presets, network sizes, the oracle. ``deadzone_inverse``: the
     adaptive inverse. ``observer``: the extended-state observer and the controller fed by it.
     ``network``: the sigmoid. ``safeguard``: the nodes' wrapper that keeps commands finite.
+    ``closed_loop_watch``: when the node's law may adapt and when it starts again.
     ``operations``: the arithmetic of one run (``ONE_RUN``) and of B runs (``Runs``).
 Runs and their numbers
     ``simulation``: ``simulate``, one closed loop. ``batch/``: B closed loops at once

@@ -33,6 +33,7 @@ nothing changes (sigma = 1 exactly, no clipping).
 """
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from enum import Enum
@@ -265,6 +266,17 @@ def step_coefficients(gains: Any, dt: float, ops: Ops = ONE_RUN) -> StepCoeffici
 NORM_NAMES = ('norm_Va', 'norm_Vb', 'norm_Wb', 'zeta')
 
 
+class LawSnapshot(NamedTuple):
+    """A law's adaptive state at one instant (``ControlLaw.snapshot``)."""
+
+    w_a: np.ndarray
+    v_a: np.ndarray
+    w_b: np.ndarray
+    v_b: np.ndarray
+    zeta: Any
+    inverse_estimate: Optional[np.ndarray]   # phi of the dead-zone inverse, None without one
+
+
 class ControlLaw:
     """A control law of ``Law`` (the paper's or an ablation) with its adaptive state.
 
@@ -285,6 +297,9 @@ class ControlLaw:
         self.kind = Law(law)
         self.adapts = self.kind is not Law.PD               # weights and zeta (all but pd)
         self.compensates = self.kind is Law.ADAPTIVE_NN     # NN2 learns and compensates
+        # held: the step commands from the weights as they are and adapts nothing (while the
+        # command reaches no plant: closed_loop_watch.py)
+        self.held = False
         self.limits = limits
         self.zeta_max: Any = limits.zeta_max if limits.zeta_max > 0.0 else None
         self.command_range: Any = command_range or limits.command_range
@@ -308,6 +323,7 @@ class ControlLaw:
         batch.structure = tuple(c.structure for c in laws)
         batch.kind, batch.limits = first.kind, tuple(c.limits for c in laws)
         batch.adapts, batch.compensates = first.adapts, first.compensates
+        batch.held = first.held
         zeta_max = ops.gather(laws, lambda c: math.inf if c.zeta_max is None else c.zeta_max)
         batch.zeta_max = zeta_max if np.isfinite(zeta_max).any() else None
         batch.command_range = ops.ranges([c.command_range for c in laws])
@@ -327,6 +343,19 @@ class ControlLaw:
         if self.deadzone_inverse is not None:
             self.deadzone_inverse.reset()
         self._allocate()
+
+    def snapshot(self) -> LawSnapshot:
+        """A copy of the adaptive state: the weights, zeta and the inverse's estimate."""
+        inverse = self.deadzone_inverse
+        return LawSnapshot(*(copy.copy(getattr(self, name)) for name in LawSnapshot._fields[:-1]),
+                           None if inverse is None else copy.copy(inverse.phi))
+
+    def restore(self, snapshot: LawSnapshot) -> None:
+        """Back to a snapshot's adaptive state; the inverse's branch filter from its start."""
+        self.reset()
+        self.w_a, self.v_a, self.w_b, self.v_b, self.zeta = (copy.copy(x) for x in snapshot[:5])
+        if self.deadzone_inverse is not None:
+            self.deadzone_inverse.phi = copy.copy(snapshot.inverse_estimate)
 
     def _allocate(self) -> None:
         """The step's work arrays; NN2's norms are recomputed (it is held without NN2)."""
@@ -446,9 +475,11 @@ class ControlLaw:
         # (anti-windup; r itself when nothing is clipped, so the unlimited law is unchanged)
         r_a = r * sigma
         v_hat: Any = math.nan
+        if inverse is not None and self.estimate_output:
+            v_hat = inverse.output_estimate(u)          # before the update, as u was made
+        if self.held:
+            return ControlOutput(u, e1, e2, r, u_dc, u_dl, u_dr, g_hat, sigma, v_hat)
         if inverse is not None:
-            if self.estimate_output:
-                v_hat = inverse.output_estimate(u)      # before the update, as u was made
             inverse.update(r_a if r_inverse is None else r_inverse * sigma, c.inverse_gains, dt)
 
         # weight laws, forward Euler over dt: w (1 - dt gamma I) + dt gamma r (...)

@@ -27,6 +27,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Dict, Mapping, Sequence, Tuple
 
+from .closed_loop_watch import ClosedLoopSettings, ClosedLoopWatch
 from .control_law import (PRESETS, ControlLaw, Gains, Law, LawLimits, NetworkStructure,
                           OracleInverse)
 from .deadzone import Actuator, DeadZone
@@ -102,7 +103,7 @@ class PlantOptions:
 
 # Each node's parameters are the fields of these classes, in this order.
 CONTROLLER_CLASSES = (ControllerOptions, Gains, NetworkStructure, InverseBounds, LawLimits,
-                      ObserverSettings, ReferenceParameters)
+                      ObserverSettings, ClosedLoopSettings, ReferenceParameters)
 PLANT_CLASSES = (PlantOptions, NormalizedPlant, MusclePair, DeadZone, Actuator, Disturbance,
                  SensorModel)
 CONTROLLER_PARAMETERS: Tuple[ParameterSpec, ...] = specs_of(*CONTROLLER_CLASSES)
@@ -165,6 +166,11 @@ def build_oracle(values: Mapping[str, Value], deadzone: DeadZone) -> OracleInver
 def build_estimating_controller(values: Mapping[str, Value], law) -> StateEstimatingController:
     """``law`` fed the controller's view of the state: velocity_source and its observer."""
     return StateEstimatingController(law, build(ObserverSettings, values))
+
+
+def build_closed_loop_watch(values: Mapping[str, Value], lockstep: bool) -> ClosedLoopWatch:
+    """When the controller node's law adapts and starts again (closed_loop_watch.py)."""
+    return ClosedLoopWatch(build(ClosedLoopSettings, values), lockstep)
 
 
 def build_reference(values: Mapping[str, Value]) -> Reference:

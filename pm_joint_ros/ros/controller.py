@@ -25,6 +25,12 @@ labelled ``controller_state`` (these two only while someone subscribes) and, onc
 reference from its header stamp on (0: from when it arrives), as joint_trajectory_controller takes
 it (``core/trajectory.py``); a refused one leaves it as it is.
 
+The law adapts only on a closed loop (``core/closed_loop_watch.py``): it commands but learns
+nothing while no subscription is matched on ``voltage_command`` or a restarted plant does not
+subscribe yet, and a ``joint_states`` stream that comes back after a gap or from a restarted plant
+starts the adaptation again (``restart_from``), with one log line and the counters
+``adaptation_restarts`` and ``adaptation_holds``.
+
 The control law is evaluated at the state's own stamp (relative to the first state served), so
 the reference and the error refer to the instant the state was sampled. In wall-clock time the
 timer commands on every tick: from a new state, or again what the last state gave when no new
@@ -36,7 +42,7 @@ from __future__ import annotations
 
 import math
 import sys
-from typing import Dict, Optional, Tuple
+from typing import Dict, FrozenSet, Optional, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
@@ -47,8 +53,10 @@ from std_msgs.msg import Float64, Float64MultiArray
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
-from ..core.control_law import ControlOutput
-from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_controller,
+from ..core.closed_loop_watch import RestartFrom, Verdict
+from ..core.control_law import ControlOutput, LawSnapshot
+from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS,
+                               build_closed_loop_watch, build_controller,
                                build_controller_options, build_estimating_controller,
                                build_gains, build_reference)
 from ..core.reference import ReferenceSample
@@ -65,6 +73,8 @@ from .parameters import declare, on_change
 
 WARN_EVERY = 2.0   # s between repeated warnings of one kind
 SIM_TIMEOUT_CHECK = 0.1   # s of simulated time between looks for a state time-out
+# s of steady time between looks at voltage_command's subscriptions (a look costs about 15 us)
+SUBSCRIBER_CHECK = 0.02
 
 StampedState = Tuple[int, float, Optional[float]]   # stamp (ns), position, velocity or None
 
@@ -84,6 +94,10 @@ class ControllerNode(Node):
         self.period_ns = period_ns(self.options.control_rate)
         self.dt = self.period_ns / 1e9
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
+        self.watch = build_closed_loop_watch(self.values, lockstep=self.sim_time)
+        self.restart_from = RestartFrom(self.watch.settings.restart_from)
+        self.tracked: Optional[LawSnapshot] = None   # the adaptive state when it last tracked
+        self.adapting = True     # the latest verdict: whether the law adapts on the next serve
         self.latest: Optional[StampedState] = None
         self.latest_received: Optional[Time] = None   # node-clock time of the latest valid state
         self.served_ns = -1            # stamp of the last state the law was run on
@@ -93,7 +107,8 @@ class ControllerNode(Node):
         self.last_published: Optional[Tuple[Float64, int, ReferenceSample, ControlOutput]] = None
         self.counters: Dict[str, int] = {'ignored_states': 0, 'state_timeouts': 0,
                                          'numeric_resets': 0, 'resets': 0, 'trajectories': 0,
-                                         'refused_trajectories': 0}
+                                         'refused_trajectories': 0, 'adaptation_restarts': 0,
+                                         'adaptation_holds': 0}
 
         self.command_pub = quiet_publisher(self, Float64, VOLTAGE_COMMAND, STREAM_QOS)
         self.reference_pub = quiet_publisher(self, JointState, REFERENCE, STREAM_QOS)
@@ -111,8 +126,12 @@ class ControllerNode(Node):
             self.create_timer(SIM_TIMEOUT_CHECK, self._state_timed_out)
         else:
             self.create_timer(self.dt, self.on_tick)
-        self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics, clock=steady)
+        self.subscribers = 0       # matched on voltage_command at the last look (wall time)
+        if not self.sim_time:
+            self._look_at_subscribers()
+            self.create_timer(SUBSCRIBER_CHECK, self._look_at_subscribers, clock=steady)
         on_change(self, CONTROLLER_PARAMETERS, self.values, check=self._check_changes,
                   apply=self._apply_changes)
         quiet_node_internals(self)
@@ -137,6 +156,7 @@ class ControllerNode(Node):
 
     def on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self.controller.reset()
+        self.tracked = None          # a reset says the joint is new: nothing of it tracked yet
         self.counters['resets'] += 1
         response.success = True
         response.message = ('adaptive weights, zeta and the observer set back to their initial '
@@ -170,6 +190,15 @@ class ControllerNode(Node):
         self.get_logger().warning(f'{what} ({self.counters[counter]} so far)',
                                   throttle_duration_sec=WARN_EVERY)
 
+    def _look_at_subscribers(self) -> None:
+        self.subscribers = self.command_pub.get_subscription_count()
+        self.watch.subscribers(self.subscribers)
+
+    def _state_writers(self) -> FrozenSet[Tuple[int, ...]]:
+        """The writers of joint_states the ROS graph knows now, by GID."""
+        return frozenset(tuple(writer.endpoint_gid)
+                         for writer in self.get_publishers_info_by_topic(JOINT_STATES))
+
     def on_joint_states(self, msg: JointState) -> None:
         joint, why = read_joint(msg)
         if joint is not None and joint[1] is None and self.controller.needs_velocity:
@@ -177,13 +206,51 @@ class ControllerNode(Node):
         if joint is None:
             self._refuse('ignored_states', f'ignored joint_states: {why}')
             return
-        self.latest = (nanoseconds_of(msg.header.stamp), joint[0], joint[1])
+        stamp_ns = nanoseconds_of(msg.header.stamp)
+        self._judge(self.watch.state(stamp_ns, self.subscribers, self._state_writers), stamp_ns)
+        self.latest = (stamp_ns, joint[0], joint[1])
         self.latest_received = self.get_clock().now()
         if self.stale:
             self.stale = False
             self.get_logger().info('valid joint_states are back: commanding again')
         if self.sim_time and self.latest[0] > self.served_ns:
             self.serve(self.latest)
+
+    def _judge(self, verdict: Verdict, stamp_ns: int) -> None:
+        """Start the adaptation again on a new stream; say when it is held and resumed."""
+        if verdict.restart:
+            self._restart(verdict, stamp_ns)
+        if verdict.adapts == self.adapting:
+            return
+        self.adapting = verdict.adapts
+        if verdict.adapts:
+            self.get_logger().info('voltage_command is heard: adapting again',
+                                   throttle_duration_sec=WARN_EVERY)
+            return
+        self.counters['adaptation_holds'] += 1
+        self.get_logger().warning(f'adaptation held: {self._why_held()} '
+                                  f"({self.counters['adaptation_holds']} so far)",
+                                  throttle_duration_sec=WARN_EVERY)
+
+    def _why_held(self) -> str:
+        return 'no subscription matched on voltage_command' if self.subscribers == 0 else \
+            'a restarted plant has not subscribed voltage_command yet'
+
+    def _restart(self, verdict: Verdict, stamp_ns: int) -> None:
+        """A new stream: the adaptive state from when it last tracked (or the initial one)."""
+        self.controller.reset()         # the law and the observers, whose state was the old one's
+        start = 'the initial weights'
+        if self.restart_from is RestartFrom.TRACKED and self.tracked is not None:
+            self.adaptive.restore(self.tracked)
+            start = 'the last state that tracked'
+        self.served_ns = -1
+        self.last_published = None
+        self.counters['adaptation_restarts'] += 1
+        what = 'a restarted plant' if verdict.new_writer else 'a gap'
+        self.get_logger().warning(
+            f'joint_states comes back after {what} (stamp {stamp_ns / 1e9:.3f} s): the '
+            f"adaptation starts again from {start} ({self.counters['adaptation_restarts']} so "
+            'far)', throttle_duration_sec=WARN_EVERY)
 
     def on_tick(self) -> None:
         """Wall-clock time: a command on every tick.
@@ -227,7 +294,10 @@ class ControllerNode(Node):
         t = (stamp_ns - self.start_ns) / 1e9
         ref = self.reference.sample(t)
         resets = self.safeguard.numeric_resets
+        self.adaptive.held = not self.adapting
         out = self.controller.step(y1, y2, ref, self.dt)
+        if self.watch.tracked(stamp_ns, out.e1, self.adapting):
+            self.tracked = self.adaptive.snapshot()
         if self.safeguard.numeric_resets != resets:
             self.counters['numeric_resets'] = self.safeguard.numeric_resets
             self.get_logger().error('the adaptive state became non-finite: weights reset, pd law '
@@ -252,7 +322,8 @@ class ControllerNode(Node):
             self.state_pub.publish(self.state_msg)
 
     def publish_diagnostics(self) -> None:
-        problem = 'no valid joint_states: not commanding' if self.stale else ''
+        problem = 'no valid joint_states: not commanding' if self.stale else \
+            '' if self.adapting else f'adaptation held: {self._why_held()}'
         self.diagnostics_pub.publish(diagnostics(self.get_name(), self.get_clock().now().to_msg(),
                                                  self.counters, problem))
 

@@ -30,7 +30,7 @@ from pm_joint_ros.ros.controller import ControllerNode
 from pm_joint_ros.core.control_law import ControlLaw
 from pm_joint_ros.core.reference import ReferenceSample
 from pm_joint_ros.core.safeguard import SafeguardedController
-from pm_joint_ros.ros.interface import joint_state
+from pm_joint_ros.ros.interface import LATEST_QOS, VOLTAGE_COMMAND, joint_state
 from pm_joint_ros.ros.plant import PlantNode
 from pm_joint_ros.ros.spinning import shut_down, spin_until
 
@@ -38,6 +38,7 @@ from ros_harness import counters_of, ros_context
 from scenario_runs import CONFIG
 
 CASE1 = CONFIG / 'case1_deadzone.yaml'
+PHYSICAL = CONFIG / 'physical.yaml'
 
 
 class Probe:
@@ -212,6 +213,42 @@ def test_the_controller_node_never_publishes_a_non_finite_command(domain_id):
         finally:
             probe.close()
             plant.destroy_node()
+
+
+def same_adaptive_state(a, b) -> bool:
+    return all(np.array_equal(x, y) for x, y in zip(a, b))
+
+
+def test_the_weights_stay_as_they_are_while_the_plant_does_not_hear_the_controller(domain_id):
+    rate = [Parameter('control_rate', value=500.0)]
+    with ros_context(domain_id, PHYSICAL) as context:
+        plant = PlantNode(context=context, parameter_overrides=[
+            *rate, Parameter('publish_rate', value=500.0)])
+        controller = ControllerNode(context=context, parameter_overrides=rate)
+        executor = SingleThreadedExecutor(context=context)
+        for node in (plant, controller):
+            executor.add_node(node)
+        law = controller.adaptive
+
+        def serves(seconds):
+            """Spin until the controller has served ``seconds`` more of states."""
+            since = controller.served_ns
+            return spin_until(executor, lambda: controller.served_ns > since + seconds * 1e9)
+        try:
+            assert serves(1.0) and controller.adapting
+            command = next(sub for sub in plant.subscriptions
+                           if sub.topic_name == f'/{VOLTAGE_COMMAND}')
+            plant.destroy_subscription(command)         # the plant hears the controller no more
+            assert spin_until(executor, lambda: not controller.adapting)
+            held, holds = law.snapshot(), controller.counters['adaptation_holds']
+            assert serves(2.0)                          # commanding a joint at 0 V, 2 s
+            assert plant.timed_out and same_adaptive_state(law.snapshot(), held)
+            plant.create_subscription(Float64, VOLTAGE_COMMAND, plant.on_command, LATEST_QOS)
+            assert spin_until(executor, lambda: controller.adapting)
+            assert serves(0.2) and not same_adaptive_state(law.snapshot(), held)
+            assert controller.counters['adaptation_holds'] == holds
+        finally:
+            shut_down(executor, [plant, controller])
 
 
 def run(args, domain_id):
