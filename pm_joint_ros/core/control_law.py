@@ -217,6 +217,9 @@ class LawLimits:
                                 'projected onto zeta <= zeta_max, which keeps the sampled robust '
                                 "loop's gain T b0 m q (K_r + zeta p^2 / alpha) below 2 after a "
                                 'saturated start; 0 means none', low=0.0, high=1e6)
+    va_max: float = parameter(0.0, "Bound of NN1's output weights ||V_a||: on the ball the "
+                              "update (14)'s outward part is removed (projection, Lavretsky and "
+                              'Wise 2013, ch. 11); 0 means none (the paper)', low=0.0, high=1e6)
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -264,6 +267,13 @@ def step_coefficients(gains: Any, dt: float, ops: Ops = ONE_RUN) -> StepCoeffici
 
 
 NORM_NAMES = ('norm_Va', 'norm_Vb', 'norm_Wb', 'zeta')
+TINY = 1e-300   # a divisor's floor where the quotient is not used
+
+
+def stacked_bound(ops: Runs, bounds: Sequence[Optional[float]]) -> Any:
+    """Each run's bound (inf for none) as one array; None if no run has one."""
+    values = ops.gather(bounds, lambda bound: math.inf if bound is None else bound)
+    return values if np.isfinite(values).any() else None
 
 
 class LawSnapshot(NamedTuple):
@@ -302,6 +312,7 @@ class ControlLaw:
         self.held = False
         self.limits = limits
         self.zeta_max: Any = limits.zeta_max if limits.zeta_max > 0.0 else None
+        self.va_max: Any = limits.va_max if limits.va_max > 0.0 else None
         self.command_range: Any = command_range or limits.command_range
         self.deadzone_inverse = AdaptiveDeadZoneInverse(inverse_bounds) \
             if self.kind is Law.ADAPTIVE_INVERSE else None
@@ -324,8 +335,8 @@ class ControlLaw:
         batch.kind, batch.limits = first.kind, tuple(c.limits for c in laws)
         batch.adapts, batch.compensates = first.adapts, first.compensates
         batch.held = first.held
-        zeta_max = ops.gather(laws, lambda c: math.inf if c.zeta_max is None else c.zeta_max)
-        batch.zeta_max = zeta_max if np.isfinite(zeta_max).any() else None
+        batch.zeta_max = stacked_bound(ops, [c.zeta_max for c in laws])
+        batch.va_max = stacked_bound(ops, [c.va_max for c in laws])
         batch.command_range = ops.ranges([c.command_range for c in laws])
         batch.deadzone_inverse = None if first.deadzone_inverse is None else \
             AdaptiveDeadZoneInverse.stacked([c.deadzone_inverse for c in laws])
@@ -403,6 +414,22 @@ class ControlLaw:
         return bool(np.isfinite(self.v_a).all() and np.isfinite(self.v_b).all()
                     and np.isfinite(self.w_b).all() and np.isfinite(self.zeta).all()
                     and (self.deadzone_inverse is None or self.deadzone_inverse.finite()))
+
+    def _projected_va(self, before: Any) -> Any:
+        """V_a after (14), its update's outward part removed on the ball ||V_a|| <= va_max.
+
+        Lavretsky and Wise 2013, ch. 11: where ||V_a|| >= va_max and the update points outward,
+        its component along V_a is removed; the Euler step, tangential then, is scaled back onto
+        the ball. A run without a bound (inf, B runs) keeps V_a as (14) gave it, bit for bit.
+        """
+        ops, bound = self.ops, self.va_max
+        norm2 = ops.dot(before, before)
+        outward = ops.dot(self.v_a - before, before)
+        cut = ops.where((norm2 >= bound * bound) & (outward > 0.0),
+                        outward / ops.maximum(norm2, TINY), 0.0)
+        after = self.v_a - ops.per_run(cut) * before
+        after = after * ops.per_run(ops.minimum(bound / ops.maximum(ops.norm(after), TINY), 1.0))
+        return ops.where_rows(bound < math.inf, after, self.v_a)
 
     def _hold_nn2_norms(self) -> Tuple[Any, Any]:
         """||W_b||, ||V_b|| of the held NN2 (no compensator), computed once after a reset."""
@@ -483,8 +510,11 @@ class ControlLaw:
             inverse.update(r_a if r_inverse is None else r_inverse * sigma, c.inverse_gains, dt)
 
         # weight laws, forward Euler over dt: w (1 - dt gamma I) + dt gamma r (...)
+        v_a_before = None if self.va_max is None else self.v_a.copy()
         self.v_a *= c.decay_va                                              # (14)
         self.v_a += ops.per_run(c.dt_va * r_a) * psi_a
+        if v_a_before is not None:
+            self.v_a = self._projected_va(v_a_before)
         if self.compensates:
             v_b = self.v_b
             ds = s_b * (1.0 - s_b)                      # Psi_b' = [diag(ds); 0]

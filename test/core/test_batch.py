@@ -44,12 +44,13 @@ NOISY_SENSOR = {'position_resolution': 1e-4, 'position_noise': 2e-5, 'sensor_see
                 'measurement_delay': 2}
 Variant = Tuple[Dict[str, object], Dict[str, object]]      # plant values, controller values
 # five loops that differ in what the batch carries per run: dead-zone, plant constants, input
-# and command limits, disturbance, initial state, gains, initial weights, reference, sensor;
+# and command limits, disturbance, initial state, gains, initial weights, NN1's bound (the
+# second: 0.3, below the initial 0.35, so that it binds from the start), reference, sensor;
 # the last diverges
 NORMALIZED: Tuple[Variant, ...] = (
     ({}, {}),
     ({'deadzone_lower': -4.5, 'deadzone_upper': 1.5, 'slope_lower': 0.6, 'slope_upper': 1.4},
-     {'alpha': 0.2, 'initialization': 'random', 'seed': 4}),
+     {'alpha': 0.2, 'initialization': 'random', 'seed': 4, 'va_max': 0.3}),
     ({'b0': 3.0, 'd1': 0.88, 'd2': 0.3, 'input_limit': 40.0, 'initial_position': 0.5},
      {'reference_amplitude': 0.5, 'command_limit': 0.0}),
     ({'disturbance_amplitude': 0.0, 'disturbance_frequency': 2.0, 'initial_velocity': 1.0,
@@ -59,7 +60,7 @@ NORMALIZED: Tuple[Variant, ...] = (
 PHYSICAL: Tuple[Variant, ...] = (
     ({}, {}),
     ({'deadzone_lower': -4.5, 'deadzone_upper': 1.5, 'slope_lower': 0.6, 'slope_upper': 1.4,
-      'inertia': 0.5}, {'alpha': 0.2, 'reference': 'multisine'}),
+      'inertia': 0.5}, {'alpha': 0.2, 'reference': 'multisine', 'va_max': 0.3}),
     ({'damping': 0.3, 'k0': 15000.0, 'radius': 0.02, 'initial_position': 0.5,
       'input_limit': 6.0}, {'command_limit': 6.0, 'reference_amplitude': 0.5}),
     ({'disturbance_amplitude': 0.0, **NOISY_SENSOR}, {'k': 6.0, 'zeta_max': 0.0}),

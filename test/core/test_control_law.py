@@ -18,7 +18,7 @@ import math
 import numpy as np
 import pytest
 
-from pm_joint_ros.core.control_law import (PRESETS, ControlLaw, Gains, Law,
+from pm_joint_ros.core.control_law import (PRESETS, ControlLaw, Gains, Law, LawLimits,
                                            NetworkStructure, OracleInverse)
 from pm_joint_ros.core.deadzone import DeadZone
 from pm_joint_ros.core.network import sigmoid
@@ -203,3 +203,20 @@ def test_the_in_place_update_equals_the_matrix_form_of_17_and_18():
     w_dot = g.rate_wb * out.r * np.outer(y2, v_b @ jac) - g.rate_wb * g.leak_wb * w_b     # (18)
     assert c.v_b == pytest.approx(v_b + DT * v_dot, rel=1e-12, abs=1e-15)
     assert c.w_b == pytest.approx(w_b + DT * w_dot, rel=1e-12, abs=1e-15)
+
+
+def va_norms(limits: LawLimits, steps: int = 200):
+    """||V_a|| after each step on a joint held 0.3 rad off a reference moving away."""
+    law = ControlLaw(Gains(leak_va=0.0), limits=limits)
+    norms = []
+    for k in range(steps):
+        law.step(0.6, 0.0, ReferenceSample(0.3, 0.1 + 1e-3 * k, 0.0), DT)
+        norms.append(float(np.linalg.norm(law.v_a)))
+    return np.array(norms)
+
+
+def test_the_projection_holds_norm_va_on_its_ball_and_0_is_the_paper_law():
+    free, bounded = va_norms(LawLimits()), va_norms(LawLimits(va_max=0.3))
+    assert free[-1] > 0.45                          # from 0.1 sqrt(12) = 0.346, outward
+    assert bounded.max() <= 0.3 * (1 + 1e-12) and bounded[-1] == pytest.approx(0.3, rel=1e-12)
+    assert np.array_equal(va_norms(LawLimits(va_max=0.0)), free)
