@@ -33,6 +33,7 @@ nothing changes (sigma = 1 exactly, no clipping).
 """
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from enum import Enum
@@ -216,6 +217,9 @@ class LawLimits:
                                 'projected onto zeta <= zeta_max, which keeps the sampled robust '
                                 "loop's gain T b0 m q (K_r + zeta p^2 / alpha) below 2 after a "
                                 'saturated start; 0 means none', low=0.0, high=1e6)
+    va_max: float = parameter(0.0, "Bound of NN1's output weights ||V_a||: on the ball the "
+                              "update (14)'s outward part is removed (projection, Lavretsky and "
+                              'Wise 2013, ch. 11); 0 means none (the paper)', low=0.0, high=1e6)
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -263,6 +267,24 @@ def step_coefficients(gains: Any, dt: float, ops: Ops = ONE_RUN) -> StepCoeffici
 
 
 NORM_NAMES = ('norm_Va', 'norm_Vb', 'norm_Wb', 'zeta')
+TINY = 1e-300   # a divisor's floor where the quotient is not used
+
+
+def stacked_bound(ops: Runs, bounds: Sequence[Optional[float]]) -> Any:
+    """Each run's bound (inf for none) as one array; None if no run has one."""
+    values = ops.gather(bounds, lambda bound: math.inf if bound is None else bound)
+    return values if np.isfinite(values).any() else None
+
+
+class LawSnapshot(NamedTuple):
+    """A law's adaptive state at one instant (``ControlLaw.snapshot``)."""
+
+    w_a: np.ndarray
+    v_a: np.ndarray
+    w_b: np.ndarray
+    v_b: np.ndarray
+    zeta: Any
+    inverse_estimate: Optional[np.ndarray]   # phi of the dead-zone inverse, None without one
 
 
 class ControlLaw:
@@ -285,8 +307,12 @@ class ControlLaw:
         self.kind = Law(law)
         self.adapts = self.kind is not Law.PD               # weights and zeta (all but pd)
         self.compensates = self.kind is Law.ADAPTIVE_NN     # NN2 learns and compensates
+        # held: the step commands from the weights as they are and adapts nothing (while the
+        # command reaches no plant: closed_loop_watch.py)
+        self.held = False
         self.limits = limits
         self.zeta_max: Any = limits.zeta_max if limits.zeta_max > 0.0 else None
+        self.va_max: Any = limits.va_max if limits.va_max > 0.0 else None
         self.command_range: Any = command_range or limits.command_range
         self.deadzone_inverse = AdaptiveDeadZoneInverse(inverse_bounds) \
             if self.kind is Law.ADAPTIVE_INVERSE else None
@@ -308,8 +334,9 @@ class ControlLaw:
         batch.structure = tuple(c.structure for c in laws)
         batch.kind, batch.limits = first.kind, tuple(c.limits for c in laws)
         batch.adapts, batch.compensates = first.adapts, first.compensates
-        zeta_max = ops.gather(laws, lambda c: math.inf if c.zeta_max is None else c.zeta_max)
-        batch.zeta_max = zeta_max if np.isfinite(zeta_max).any() else None
+        batch.held = first.held
+        batch.zeta_max = stacked_bound(ops, [c.zeta_max for c in laws])
+        batch.va_max = stacked_bound(ops, [c.va_max for c in laws])
         batch.command_range = ops.ranges([c.command_range for c in laws])
         batch.deadzone_inverse = None if first.deadzone_inverse is None else \
             AdaptiveDeadZoneInverse.stacked([c.deadzone_inverse for c in laws])
@@ -327,6 +354,19 @@ class ControlLaw:
         if self.deadzone_inverse is not None:
             self.deadzone_inverse.reset()
         self._allocate()
+
+    def snapshot(self) -> LawSnapshot:
+        """A copy of the adaptive state: the weights, zeta and the inverse's estimate."""
+        inverse = self.deadzone_inverse
+        return LawSnapshot(*(copy.copy(getattr(self, name)) for name in LawSnapshot._fields[:-1]),
+                           None if inverse is None else copy.copy(inverse.phi))
+
+    def restore(self, snapshot: LawSnapshot) -> None:
+        """Back to a snapshot's adaptive state; the inverse's branch filter from its start."""
+        self.reset()
+        self.w_a, self.v_a, self.w_b, self.v_b, self.zeta = (copy.copy(x) for x in snapshot[:5])
+        if self.deadzone_inverse is not None:
+            self.deadzone_inverse.phi = copy.copy(snapshot.inverse_estimate)
 
     def _allocate(self) -> None:
         """The step's work arrays; NN2's norms are recomputed (it is held without NN2)."""
@@ -374,6 +414,22 @@ class ControlLaw:
         return bool(np.isfinite(self.v_a).all() and np.isfinite(self.v_b).all()
                     and np.isfinite(self.w_b).all() and np.isfinite(self.zeta).all()
                     and (self.deadzone_inverse is None or self.deadzone_inverse.finite()))
+
+    def _projected_va(self, before: Any) -> Any:
+        """V_a after (14), its update's outward part removed on the ball ||V_a|| <= va_max.
+
+        Lavretsky and Wise 2013, ch. 11: where ||V_a|| >= va_max and the update points outward,
+        its component along V_a is removed; the Euler step, tangential then, is scaled back onto
+        the ball. A run without a bound (inf, B runs) keeps V_a as (14) gave it, bit for bit.
+        """
+        ops, bound = self.ops, self.va_max
+        norm2 = ops.dot(before, before)
+        outward = ops.dot(self.v_a - before, before)
+        cut = ops.where((norm2 >= bound * bound) & (outward > 0.0),
+                        outward / ops.maximum(norm2, TINY), 0.0)
+        after = self.v_a - ops.per_run(cut) * before
+        after = after * ops.per_run(ops.minimum(bound / ops.maximum(ops.norm(after), TINY), 1.0))
+        return ops.where_rows(bound < math.inf, after, self.v_a)
 
     def _hold_nn2_norms(self) -> Tuple[Any, Any]:
         """||W_b||, ||V_b|| of the held NN2 (no compensator), computed once after a reset."""
@@ -446,14 +502,19 @@ class ControlLaw:
         # (anti-windup; r itself when nothing is clipped, so the unlimited law is unchanged)
         r_a = r * sigma
         v_hat: Any = math.nan
+        if inverse is not None and self.estimate_output:
+            v_hat = inverse.output_estimate(u)          # before the update, as u was made
+        if self.held:
+            return ControlOutput(u, e1, e2, r, u_dc, u_dl, u_dr, g_hat, sigma, v_hat)
         if inverse is not None:
-            if self.estimate_output:
-                v_hat = inverse.output_estimate(u)      # before the update, as u was made
             inverse.update(r_a if r_inverse is None else r_inverse * sigma, c.inverse_gains, dt)
 
         # weight laws, forward Euler over dt: w (1 - dt gamma I) + dt gamma r (...)
+        v_a_before = None if self.va_max is None else self.v_a.copy()
         self.v_a *= c.decay_va                                              # (14)
         self.v_a += ops.per_run(c.dt_va * r_a) * psi_a
+        if v_a_before is not None:
+            self.v_a = self._projected_va(v_a_before)
         if self.compensates:
             v_b = self.v_b
             ds = s_b * (1.0 - s_b)                      # Psi_b' = [diag(ds); 0]
