@@ -42,6 +42,7 @@ import math
 import os
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence
 
@@ -67,10 +68,9 @@ def distributions(settings: TuneSettings) -> Dict[str, Any]:
 
 
 def baseline_gains(settings: TuneSettings) -> Dict[str, float]:
-    """The controller's own values of the searched gains, within their ranges: trial 0."""
+    """The controller's own values of the searched gains: trial 0, even outside the ranges."""
     values = controller_values(settings.uset.scenario, settings.uset.controller)
-    return {d.name: min(max(float(values[d.name]), d.values[0]), d.values[1])
-            for d in settings.gains}
+    return {d.name: float(values[d.name]) for d in settings.gains}
 
 
 def population(settings: TuneSettings) -> int:
@@ -132,6 +132,8 @@ def open_study(settings: TuneSettings, out: Path, resume: bool):
     """The study in DIR/study.db: created, or loaded with ``resume`` (same tune file only)."""
     import optuna
     optuna.logging.set_verbosity(logging.WARNING)
+    # trial 0 is the controller's own gains, which may lie outside the ranges searched
+    warnings.filterwarnings('ignore', message='Fixed parameter .* is out of range')
     path = out / STUDY
     if path.exists() != resume:
         raise ParameterError(f'{path} exists: --resume continues it, or choose another --out'

@@ -202,4 +202,4 @@ def test_the_shipped_tune_files_load_and_start_from_their_controllers_gains(name
     assert (settings.trials, settings.draws, settings.certify) == (200, 64, 300)
     baseline = tune.baseline_gains(settings)
     values = controller_values(settings.uset.scenario, settings.uset.controller)
-    assert baseline == {d.name: values[d.name] for d in settings.gains}   # inside the ranges
+    assert baseline == {d.name: values[d.name] for d in settings.gains}
