@@ -10,7 +10,7 @@ gains:
   leak_va: {log_uniform: [1.0e-5, 1.0e-2]}        # I_Va (14)
   va_max: {log_uniform: [0.3, 30.0]}              # ||V_a|| bound (the file's 0: none)
   observer_bandwidth: {uniform: [25.0, 90.0]}     # rad/s
-trials: 200
+trials: 100
 draws: 64
 certify: 300
 objective: cvar_0.9
