@@ -68,9 +68,13 @@ def distributions(settings: TuneSettings) -> Dict[str, Any]:
 
 
 def baseline_gains(settings: TuneSettings) -> Dict[str, float]:
-    """The controller's own values of the searched gains: trial 0, even outside the ranges."""
+    """The controller's own values of the searched gains: trial 0, even outside the ranges.
+
+    A log_uniform gain whose own value is 0 or less (which it cannot take) starts at its low end.
+    """
     values = controller_values(settings.uset.scenario, settings.uset.controller)
-    return {d.name: float(values[d.name]) for d in settings.gains}
+    return {d.name: float(values[d.name]) if d.kind != 'log_uniform' or values[d.name] > 0
+            else d.values[0] for d in settings.gains}
 
 
 def population(settings: TuneSettings) -> int:
