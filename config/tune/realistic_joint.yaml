@@ -8,7 +8,7 @@ gains:
   alpha: {log_uniform: [0.2, 20.0]}               # the robust term's width (22)
   rate_va: {log_uniform: [10.0, 1000.0]}          # NN1's learning rate (14)
   leak_va: {log_uniform: [1.0e-5, 1.0e-2]}        # I_Va (14)
-  va_max: {log_uniform: [0.3, 30.0]}              # ||V_a|| bound (the file's 0: none)
+  va_max: {uniform: [0.0, 20.0]}                  # ||V_a|| bound (0, the file's: none)
   observer_bandwidth: {uniform: [25.0, 90.0]}     # rad/s
 trials: 100
 draws: 64
