@@ -22,6 +22,8 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-threadpoolctl</exec_depend>
   <!-- the sweep's backend (requirements.txt pins dask and distributed); Debian's packages of
        these names exist, the rosdep keys are taken to follow them (not checked against
        rosdistro's python.yaml here) -->

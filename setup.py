@@ -28,7 +28,7 @@ setup(
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/config/sweeps', glob('config/sweeps/*.yaml')),
     ],
-    install_requires=['setuptools', 'numpy', 'PyYAML', 'matplotlib', 'rosbags', 'dask',
+    install_requires=['setuptools', 'numpy', 'PyYAML', 'matplotlib', 'scipy', 'threadpoolctl', 'rosbags', 'dask',
                       'distributed'],
     zip_safe=True,
     maintainer='pm_joint_ros developers',
@@ -46,6 +46,7 @@ setup(
             'bench = pm_joint_ros.bench:main',
             'record = pm_joint_ros.record:main',
             'plot = pm_joint_ros.plot:main',
+            'identify = pm_joint_ros.identify:main',
         ],
     },
 )

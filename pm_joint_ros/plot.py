@@ -38,7 +38,7 @@ import numpy as np
 
 from .core.run_samples import RUN_TRACE_KEYS, STUDY_TRACES
 from .output.figures import file_stem, overlay_figure, run_figure
-from .ros.bag import BagError, BagRun, read_run
+from .ros.bag import BagError, BagRun, find_bag, read_run
 
 Runs = Dict[str, Tuple[Dict[str, object], Dict[str, np.ndarray]]]   # name -> (row, trace)
 
@@ -46,21 +46,6 @@ FORMATS = ('png', 'svg', 'pdf')
 OVERLAYS = (('y1', r'$y_1 = \theta$ (rad)', 'position'), ('e1', r'$e_1$ (rad)', 'tracking error'),
             ('y2', r'$y_2$ (rad/s)', 'velocity'), ('u', 'u (V)', 'actuator input'),
             ('v', 'V = D(u) (V)', 'actuator output'))
-
-
-def find_bag(path: Path) -> Path:
-    """The bag a plot argument names: itself, or the one bag folder inside a run folder."""
-    if path.is_file() or (path / 'metadata.yaml').is_file():
-        return path
-    if path.is_dir():
-        bags = sorted(p.parent for p in path.glob('*/metadata.yaml'))
-        if len(bags) == 1:
-            return bags[0]
-        if bags:
-            raise BagError(f"{path}: {len(bags)} bags in it ({', '.join(b.name for b in bags)});"
-                           ' name one')
-        raise BagError(f'{path}: no bag in it (record the run with sil --record)')
-    raise BagError(f'{path}: no such file or folder')
 
 
 def run_row(run: BagRun) -> Dict[str, object]:

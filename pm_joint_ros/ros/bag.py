@@ -26,16 +26,22 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Dict, List, Sequence, Tuple
 
+import numpy as np
 from rclpy.duration import Duration
 from rclpy.qos import QoSProfile
+from rclpy.serialization import deserialize_message
 from rosbags.interfaces import (Connection, Qos, QosDurability, QosHistory, QosLiveliness,
                                 QosReliability, QosTime)
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.rosbag2.errors import ReaderError, WriterError
 from rosbags.rosbag2.storage_mcap import McapWriter
 from rosbags.typesys import Stores, get_typestore
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 
-from .interface import CLOCK
+from ..core.identification import Recording
+from .interface import (CLOCK, JOINT_NAME, JOINT_STATES, VOLTAGE_COMMAND, nanoseconds_of,
+                        read_joint)
 from .run_topics import RunCollector
 
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
@@ -152,3 +158,63 @@ def _handlers_by_topic(path: Path, topics: List[str],
                        'one joint per bag')
     return {topic: handlers[suffix] for topic, suffix in zip(topics, suffixes)
             if suffix in handlers}
+
+
+def find_bag(path: Path) -> Path:
+    """The bag a path names: itself, or the one bag folder inside a run folder."""
+    if path.is_file() or (path / 'metadata.yaml').is_file():
+        return path
+    if path.is_dir():
+        bags = sorted(p.parent for p in path.glob('*/metadata.yaml'))
+        if len(bags) == 1:
+            return bags[0]
+        if bags:
+            raise BagError(f"{path}: {len(bags)} bags in it ({', '.join(b.name for b in bags)});"
+                           ' name one')
+        raise BagError(f'{path}: no bag in it (record the run with sil --record)')
+    raise BagError(f'{path}: no such file or folder')
+
+
+def read_recording(path: Path) -> Recording:
+    """What a real joint gives, from a bag or a run folder: ``voltage_command`` and the measured
+    ``joint_states``, never the ground truth (``true_joint_states``, ``actuator_output``).
+
+    The k-th command is paired with the k-th state, as the controller answers each state with one
+    command (in lockstep exactly); t_k is the state's stamp, and a state published again with the
+    same stamp (the lockstep's repeat) counts once. BagError, in one line, for a path
+    that is no bag or a bag without either topic or without a sample of ``pm_joint``.
+    """
+    bag = find_bag(Path(path))
+    states: List[Tuple[int, float, bool]] = []
+    commands: List[float] = []
+    try:
+        with Reader(bag) as reader:
+            by_suffix = {c.topic.rsplit('/', 1)[-1]: c for c in reader.connections}
+            missing = [t for t in (JOINT_STATES, VOLTAGE_COMMAND) if t not in by_suffix]
+            if missing:
+                raise BagError(f"{bag}: no topic {', '.join(missing)} in the bag (it has "
+                               f"{', '.join(sorted(c.topic for c in reader.connections))}); "
+                               f'identification needs {JOINT_STATES} and {VOLTAGE_COMMAND}')
+            wanted = [by_suffix[JOINT_STATES], by_suffix[VOLTAGE_COMMAND]]
+            for connection, _, data in reader.messages(connections=wanted):
+                if connection is wanted[1]:
+                    commands.append(deserialize_message(bytes(data), Float64).data)
+                    continue
+                msg = deserialize_message(bytes(data), JointState)
+                joint, _ = read_joint(msg)
+                if joint is not None:
+                    states.append((nanoseconds_of(msg.header.stamp), joint[0],
+                                   joint[1] is not None))
+    except (ReaderError, OSError) as err:
+        raise BagError(f'{bag}: not a readable rosbag2 bag ({err})') from None
+    states = sorted({stamp: (stamp, position, velocity)
+                     for stamp, position, velocity in reversed(states)}.values())
+    count = min(len(states), len(commands))
+    if count < 2:
+        raise BagError(f'{bag}: {len(states)} samples of {JOINT_NAME} on {JOINT_STATES} and '
+                       f'{len(commands)} on {VOLTAGE_COMMAND}: a recording needs both')
+    stamps = np.array([s[0] for s in states[:count]], dtype=float) / 1e9
+    name = bag.parent.name if bag.name == 'bag' else bag.stem
+    return Recording(name, stamps, np.array(commands[:count]),
+                     np.array([s[1] for s in states[:count]]),
+                     all(s[2] for s in states[:count]))

@@ -24,7 +24,8 @@ from pathlib import Path
 from typing import List, Set
 
 PACKAGE = Path(__file__).resolve().parents[2] / 'pm_joint_ros'
-COMMANDS = {'sil', 'study', 'sweep', 'bench', 'plot', 'plant', 'controller', 'record'}
+COMMANDS = {'sil', 'study', 'sweep', 'bench', 'plot', 'plant', 'controller', 'record',
+            'identify'}
 ROS_IMPORT = re.compile(r'^\s*(import|from)\s+(rclpy|\w+_msgs|\w+_srvs)\b', re.M)
 
 

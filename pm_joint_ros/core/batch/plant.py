@@ -86,10 +86,11 @@ class BatchDisturbance(BatchFields):
         self.none, self.some_off = bool(self.off.all()), bool(self.off.any())
         self.one_frequency = bool((self.frequency == self.frequency[0]).all())
 
-    def __call__(self, y1: np.ndarray, y2: np.ndarray, t: float):
+    def __call__(self, y1: np.ndarray, y2: np.ndarray, t):
+        """d per run at time t: one instant, or an array of one per run (identification)."""
         if self.none:
             return 0.0
-        wave = math.cos(self.frequency[0] * t) if self.one_frequency \
+        wave = math.cos(self.frequency[0] * t) if self.one_frequency and np.ndim(t) == 0 \
             else each(math.cos, self.frequency * t)
         d = self.amplitude * each(math.sin, y1 + y2) * wave
         return np.where(self.off, 0.0, d) if self.some_off else d

@@ -1,0 +1,613 @@
+# Copyright 2026 pm_joint_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Grey-box identification of the joint and its dead-zone from recordings (docs/identification.md).
+
+A recording holds what a real joint gives: the command u_k sent at t_k and the angle m_k that
+joint_states carried then. The model is the package's own: V_k = D(sat(u_k)) (``Actuator``),
+held over [t_k, t_k+1] and integrated by ``model.advance`` (B segments at once, ``batch.plant``),
+and m_k = Q(theta(t_k-d)) (``sensor.py``). The fit is by output error, with multiple shooting:
+the fitted part of each recording is cut into segments of SEGMENT_SECONDS, each with its own
+initial state, and the defects between a segment's end and the next one's start are residuals
+weighted CONTINUITY_WEIGHT (a single free run of the unstable joint drifts). The initial guess
+is an equation-error fit on smoothed derivatives, the dead-zone's breakpoints by a grid: started
+from the nominal values the output-error fit falls into y'' = -y with the dead-zone swallowing
+every steady command. The encoder's resolution is the lattice of the measured angles, the delay
+the one whose output-error fit leaves the least residual.
+
+Identifiable: b0 and the dead-zone's slopes enter only as their products, so the fit has
+``gain_lower = b0 s_l`` and ``gain_upper = b0 s_r`` and b0 stays nominal (normalized form); the
+physical pair's torques all scale with 1 / Ic and its drive with k0, so Ic and k0 stay nominal
+and the lever arm, the damping and the slopes are fitted (their linearization, ``MusclePair.
+linearized``, is reported as the same combinations). The disturbance's frequency stays nominal.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.signal import savgol_filter
+from threadpoolctl import threadpool_limits
+
+from .model import MusclePair, advance
+from .parameter_fields import ParameterError, Value, build
+from .parameters import NODE_PARAMETERS, build_plant
+from .scenarios import Scenario
+from .batch.plant import BatchActuator, batch_plant
+
+SEGMENT_SECONDS = 0.5        # multiple shooting: each segment's own initial state
+CONTINUITY_WEIGHT = 10.0     # a defect of one floor between segments weighs as 10 samples
+VALIDATION_WINDOW = 2.0      # s: the free runs of the validation fit, each from its own state
+SMOOTHING_SECONDS = 0.05     # Savitzky-Golay window of the equation-error fit's derivatives
+MAX_DELAY = 5                # control periods tried
+DELAY_FLOOR_RATIO = 2.0      # a delay whose fit is within this of the floor needs no other
+SWEEP_COUNT = 100            # draws of the identified uncertainty set
+MIN_SECONDS = 2.0            # a recording's fitted part must hold at least this
+MIN_CROSSINGS = 4            # times the command must leave the dead-zone's guess on each side
+QUANTIZATION_FLOOR = 1.0 / math.sqrt(12.0)   # rms of rounding to a lattice, in resolutions
+ENCODER_BITS = range(8, 33)  # a resolution within 1e-9 of 2 pi / 2^n is taken as exactly that
+# the identifiable combinations, as the report names them
+COMBINATIONS = ('d1', 'd2', 'gain_lower', 'gain_upper', 'deadzone_lower', 'deadzone_upper',
+                'disturbance_amplitude')
+COMBINATION_TEXT = {'d1': 'd1 (1/s^2)', 'd2': 'd2 (1/s)', 'gain_lower': 'b0 s_l (rad/s^2/V)',
+                    'gain_upper': 'b0 s_r (rad/s^2/V)', 'deadzone_lower': 'b1 (V)',
+                    'deadzone_upper': 'b2 (V)', 'disturbance_amplitude': 'A_d (rad/s^2)'}
+
+
+class IdentificationError(ParameterError):
+    """Data that cannot determine the model (too short, a command inside the dead-zone)."""
+
+
+@dataclass(frozen=True)
+class Recording:
+    """One recording of a joint: per control instant t_k the command u_k and the angle m_k."""
+
+    name: str
+    t: np.ndarray           # s
+    command: np.ndarray     # V, voltage_command
+    position: np.ndarray    # rad, joint_states as measured
+    velocity_measured: bool = False
+
+    @property
+    def period(self) -> float:
+        return float(np.median(np.diff(self.t)))
+
+    def split(self, validation: float) -> Tuple['Recording', 'Recording']:
+        """The first part to fit and the last ``validation`` fraction held out."""
+        n = int(round(len(self.t) * (1.0 - validation)))
+        head = Recording(self.name, self.t[:n], self.command[:n], self.position[:n],
+                         self.velocity_measured)
+        tail = Recording(self.name, self.t[n:], self.command[n:], self.position[n:],
+                         self.velocity_measured)
+        return head, tail
+
+
+@dataclass(frozen=True)
+class Structure:
+    """The model form and the nominal plant values that the data cannot replace."""
+
+    model: str                      # 'normalized' or 'physical'
+    nominal: Mapping[str, Value]    # a scenario file's plant values
+
+    @property
+    def names(self) -> Tuple[str, ...]:
+        """The fitted parameters, in the fit's order."""
+        first = ('d1', 'd2', 'gain_lower', 'gain_upper') if self.model == 'normalized' \
+            else ('radius', 'damping', 'slope_lower', 'slope_upper')
+        return first + ('deadzone_lower', 'deadzone_upper', 'disturbance_amplitude')
+
+    @property
+    def scenario_names(self) -> Tuple[str, ...]:
+        """The scenario file's names of the fitted parameters (b0 s as the slope s)."""
+        return tuple(n.replace('gain_', 'slope_') for n in self.names)
+
+    @property
+    def fixed(self) -> Tuple[str, ...]:
+        """The nominal values the scenario file keeps (what the data cannot separate)."""
+        if self.model == 'normalized':
+            return ('b0', 'disturbance_frequency', 'input_limit')
+        return ('k0', 'inertia', 'u0', 'kv', 'kf1', 'kf2', 'kf3', 'kf4', 'eps0', 'l0',
+                'disturbance_frequency', 'input_limit')
+
+    def plant_values(self, theta: Sequence[float]) -> Dict[str, Value]:
+        """The scenario file's plant values of the fitted parameters ``theta``."""
+        given = dict(zip(self.names, (float(x) for x in theta)))
+        if self.model == 'normalized':
+            b0 = float(self.nominal['b0'])
+            given['slope_lower'] = given.pop('gain_lower') / b0
+            given['slope_upper'] = given.pop('gain_upper') / b0
+        return {**self.nominal, **given}
+
+    def combinations(self, theta: Sequence[float]) -> np.ndarray:
+        """The identifiable combinations (COMBINATIONS) of the fitted parameters."""
+        values = self.plant_values(theta)
+        if self.model == 'normalized':
+            b0, d1, d2 = (float(values[k]) for k in ('b0', 'd1', 'd2'))
+        else:
+            b0, d1, d2 = build(MusclePair, values).linearized()
+        return np.array([d1, d2, b0 * float(values['slope_lower']),
+                         b0 * float(values['slope_upper']), float(values['deadzone_lower']),
+                         float(values['deadzone_upper']), float(values['disturbance_amplitude'])])
+
+    def theta_of(self, combinations: Sequence[float]) -> np.ndarray:
+        """The fitted parameters that give these combinations (the equation-error guess)."""
+        d1, d2, gl, gr, b1, b2, ad = (float(x) for x in combinations)
+        if self.model == 'normalized':
+            return np.array([d1, d2, gl, gr, b1, b2, ad])
+        m = build(MusclePair, self.nominal)
+        b0_nom, d1_nom, _ = m.linearized()
+        radius = m.radius * math.sqrt(max(d1 / d1_nom, 1e-3))     # d1 ~ R^2
+        b0 = b0_nom * radius / m.radius                             # b0 ~ R
+        return np.array([radius, -d2 * m.inertia, gl / b0, gr / b0, b1, b2, ad])
+
+    def bounds(self) -> Tuple[np.ndarray, np.ndarray]:
+        """The fitted parameters' ranges: the dead-zone's signs, positive gains and slopes."""
+        inf = np.inf
+        if self.model == 'normalized':
+            low = [-inf, -inf, 1e-3, 1e-3]
+        else:
+            low = [1e-4, 0.0, 1e-3, 1e-3]
+        return (np.array(low + [-1e3, 0.0, -1e3]), np.array([inf] * 4 + [0.0, 1e3, 1e3]))
+
+
+@dataclass(frozen=True)
+class Segments:
+    """The shooting segments of some recordings: commands, times and the angles they predict."""
+
+    command: np.ndarray     # (S, L) u over each segment
+    t: np.ndarray           # (S, L)
+    measured: np.ndarray    # (S, L) m_{k+d}: the angle each model instant is compared with
+    start: np.ndarray       # (S, 2) a first guess of each segment's initial state
+    links: np.ndarray       # (C, 2) segment pairs (j, j+1) of one recording: continuity
+    delay: int
+
+
+def cut(recordings: Sequence[Recording], delay: int, length: int,
+        smoothed: Sequence[Tuple[np.ndarray, np.ndarray]]) -> Segments:
+    """Segments of ``length`` instants over each recording, aligned for a delay of ``delay``."""
+    command, times, measured, start, links = [], [], [], [], []
+    for rec, (y, dy) in zip(recordings, smoothed):
+        count = (len(rec.t) - delay) // length
+        first = len(command)
+        for j in range(count):
+            k = j * length
+            command.append(rec.command[k:k + length])
+            times.append(rec.t[k:k + length])
+            measured.append(rec.position[k + delay:k + delay + length])
+            start.append((y[k + delay], dy[k + delay]))
+            if j:
+                links.append((first + j - 1, first + j))
+    return Segments(np.array(command), np.array(times), np.array(measured), np.array(start),
+                    np.array(links, dtype=int).reshape(-1, 2), delay)
+
+
+def shoot(structure: Structure, thetas: Sequence[np.ndarray], states: np.ndarray,
+          segments: Segments) -> Tuple[np.ndarray, np.ndarray]:
+    """Each parameter set from each segment's state: predicted angles (K, S, L), ends (K, S, 2).
+
+    ``states`` is (K, S, 2); the K x S runs go through ``model.advance`` as one batch.
+    """
+    count, length = segments.command.shape
+    setups = [build_plant(structure.plant_values(theta)) for theta in thetas]
+    plant = batch_plant([s.plant for s in setups for _ in range(count)])
+    actuator = BatchActuator([s.actuator for s in setups for _ in range(count)])
+    runs = len(setups) * count
+    v = actuator.output(np.tile(segments.command, (len(setups), 1)).T)      # (L, B)
+    t = np.tile(segments.t, (len(setups), 1)).T
+    dt = float(np.median(np.diff(segments.t[0])))
+    step = setups[0].integration_step
+    y1, y2 = states[..., 0].reshape(runs), states[..., 1].reshape(runs)
+    predicted = np.empty((length, runs))
+    with np.errstate(over='ignore', invalid='ignore'):
+        for i in range(length):
+            predicted[i] = y1
+            y1, y2 = advance(plant, (y1, y2), v[i], t[i], dt, step)
+    shape = (len(setups), count)
+    return predicted.T.reshape(shape + (length,)), np.stack([y1, y2], -1).reshape(shape + (2,))
+
+
+@dataclass
+class Problem:
+    """The multiple-shooting least squares: z = (theta if fitted, the segments' states)."""
+
+    structure: Structure
+    segments: Segments
+    floor: float                      # rad: what one residual unit is
+    theta: Optional[np.ndarray]       # fixed parameters; None: fitted
+    continuity: bool = True
+    cache: Dict[bytes, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def free(self) -> int:
+        return 0 if self.theta is not None else len(self.structure.names)
+
+    @property
+    def span(self) -> float:
+        return float(self.segments.t[0, -1] - self.segments.t[0, 0])
+
+    def split(self, z: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        theta = self.theta if self.theta is not None else z[:self.free]
+        return theta, z[self.free:].reshape(-1, 2)
+
+    def _residuals(self, predicted: np.ndarray, ends: np.ndarray,
+                   states: np.ndarray) -> np.ndarray:
+        parts = [((predicted - self.segments.measured) / self.floor).ravel()]
+        if self.continuity and len(self.segments.links):
+            j, k = self.segments.links.T
+            defect = states[k] - ends[j]
+            parts.append(CONTINUITY_WEIGHT * (defect / [self.floor, self.floor / self.span])
+                         .ravel())
+        return np.concatenate(parts)
+
+    def residuals(self, z: np.ndarray) -> np.ndarray:
+        key = z.tobytes()
+        if key not in self.cache:
+            theta, states = self.split(z)
+            predicted, ends = shoot(self.structure, [theta], states[None], self.segments)
+            self.cache = {key: self._residuals(predicted[0], ends[0], states)}
+        return self.cache[key]
+
+    def jacobian(self, z: np.ndarray) -> np.ndarray:
+        """Forward differences, every perturbation in one batch: each parameter, then every
+        segment's y1 at once and every y2 at once (a segment's state moves only its segment)."""
+        theta, states = self.split(z)
+        steps = 1e-6 * np.maximum(np.abs(theta), 1.0)
+        _, high = self.structure.bounds()
+        steps = np.where(theta + steps > high, -steps, steps)
+        state_steps = (self.floor, self.floor / self.span)
+        thetas = [theta] + [theta + steps[p] * np.eye(len(theta))[p] for p in range(self.free)]
+        thetas += [theta, theta]
+        sets = np.repeat(states[None], len(thetas), 0)
+        sets[-2, :, 0] += state_steps[0]
+        sets[-1, :, 1] += state_steps[1]
+        predicted, ends = shoot(self.structure, thetas, sets, self.segments)
+        base = self._residuals(predicted[0], ends[0], states)
+        self.cache = {z.tobytes(): base}
+        count, length = self.segments.command.shape
+        jac = np.zeros((base.size, z.size))
+        for p in range(self.free):
+            jac[:, p] = (self._residuals(predicted[1 + p], ends[1 + p], states) - base) / steps[p]
+        rows = np.arange(count * length).reshape(count, length)
+        links = self.segments.links
+        defects = count * length + 2 * np.arange(len(links)) if self.continuity else ()
+        for c in range(2):
+            h = state_steps[c]
+            d_pred = (predicted[-2 + c] - predicted[0]) / (h * self.floor)      # (S, L)
+            d_end = (ends[-2 + c] - ends[0]) / h                                   # (S, 2)
+            columns = self.free + 2 * np.arange(count) + c
+            jac[rows, columns[:, None]] = d_pred
+            if self.continuity and len(links):
+                scale = CONTINUITY_WEIGHT / np.array([self.floor, self.floor / self.span])
+                j, k = links.T
+                for r in range(2):
+                    jac[defects + r, columns[k]] = scale[r] * (r == c)
+                    jac[defects + r, columns[j]] = -scale[r] * d_end[j, r]
+        return jac
+
+    def solve(self, z0: np.ndarray):
+        low, high = self.structure.bounds()
+        n = z0.size - self.free
+        bounds = (np.concatenate([low[:self.free], np.full(n, -np.inf)]),
+                  np.concatenate([high[:self.free], np.full(n, np.inf)]))
+        z0 = np.clip(z0, bounds[0], bounds[1])
+        with threadpool_limits(1):   # the SVD of J is small: BLAS threads only contend for cores
+            return least_squares(self.residuals, z0, jac=self.jacobian, bounds=bounds,
+                                 x_scale='jac', method='trf', max_nfev=60, xtol=1e-10,
+                                 ftol=1e-10)
+
+
+def resolution_of(positions: np.ndarray) -> float:
+    """The encoder's resolution: the lattice the measured angles lie on; 0 if none is found.
+
+    The smallest step between distinct angles, refined over every step as a whole number of it,
+    and taken as 2 pi / 2^n when it is that within 1e-9.
+    """
+    values = np.unique(positions)
+    steps = np.diff(values)
+    steps = steps[steps > 1e-12]
+    if not steps.size:
+        return 0.0
+    guess = float(steps.min())
+    counts = np.round(steps / guess)
+    if np.max(np.abs(steps / guess - counts)) > 1e-3:
+        return 0.0
+    resolution = float(np.sum(steps) / np.sum(counts))
+    for bits in ENCODER_BITS:
+        exact = 2.0 * math.pi / 2**bits
+        if abs(resolution / exact - 1.0) < 1e-9:
+            return exact
+    return resolution
+
+
+def smoothed(rec: Recording, delay: int = 0) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Savitzky-Golay estimates of theta, theta', theta'' at each t_k, read ``delay`` later."""
+    dt = rec.period
+    window = 2 * int(round(SMOOTHING_SECONDS / dt / 2)) + 1
+    m = np.concatenate([rec.position[delay:], np.full(delay, rec.position[-1])])
+    return tuple(savgol_filter(m, window, 3, deriv=k, delta=dt, mode='interp')
+                 for k in range(3))
+
+
+def equation_error(recordings: Sequence[Recording], frequency: float
+                   ) -> Dict[int, Tuple[np.ndarray, float]]:
+    """The combinations by least squares of theta'' on the model's regressors, per delay.
+
+    theta'' = d1 theta + d2 theta' + b0 s_l min(u - b1, 0) + b0 s_r max(u - b2, 0)
+    + A_d sin(theta + theta') cos(w_d t), the commands' terms smoothed as the angle is, is linear
+    but in b1, b2: those by a grid, coarse then fine, at delay 0; then each delay up to MAX_DELAY
+    with them. Returns per delay the combinations and the rms equation error.
+    """
+    window = 2 * int(round(SMOOTHING_SECONDS / recordings[0].period / 2)) + 1
+    u = np.concatenate([rec.command for rec in recordings])
+    t = np.concatenate([rec.t for rec in recordings])
+    every = slice(None, None, 5)     # neighbours of a smoothed sample add little
+
+    def smooth(x: np.ndarray) -> np.ndarray:
+        parts, first = [], 0
+        for rec in recordings:
+            parts.append(savgol_filter(x[first:first + len(rec.t)], window, 3, mode='interp'))
+            first += len(rec.t)
+        return np.concatenate(parts)[every]
+
+    lower: Dict[float, np.ndarray] = {}
+    upper: Dict[float, np.ndarray] = {}
+
+    def fit(states: Tuple[np.ndarray, ...], b1: float, b2: float) -> Tuple[float, np.ndarray]:
+        if b1 not in lower:
+            lower[b1] = smooth(np.minimum(u - b1, 0.0))
+        if b2 not in upper:
+            upper[b2] = smooth(np.maximum(u - b2, 0.0))
+        y, dy, ddy, wave = states
+        a = np.stack([y, dy, lower[b1], upper[b2], wave], 1)
+        coef, *_ = np.linalg.lstsq(a, ddy, rcond=None)
+        return float(np.mean((a @ coef - ddy) ** 2)), coef
+
+    def states_at(delay: int) -> Tuple[np.ndarray, ...]:
+        y, dy, ddy = (np.concatenate(x)[every] for x in
+                      zip(*(smoothed(rec, delay) for rec in recordings)))
+        return y, dy, ddy, smooth(np.sin(np.concatenate(
+            [np.sum(smoothed(rec, delay)[:2], 0) for rec in recordings])) * np.cos(frequency * t))
+
+    at_zero = states_at(0)
+    lowest, highest = max(float(u.min()), -20.0), min(float(u.max()), 20.0)
+    best = (math.inf, 0.0, 0.0)
+    for step, span in ((0.5, None), (0.05, 0.5)):
+        if span is None:
+            lowers = np.arange(min(lowest, 0.0), 1e-9, step)
+            uppers = np.arange(0.0, max(highest, 0.0) + 1e-9, step)
+        else:
+            lowers = np.clip(np.arange(best[1] - span, best[1] + span + 1e-9, step), None, 0.0)
+            uppers = np.clip(np.arange(best[2] - span, best[2] + span + 1e-9, step), 0.0, None)
+        for b1 in np.unique(np.round(lowers, 6)):
+            for b2 in np.unique(np.round(uppers, 6)):
+                cost = fit(at_zero, float(b1), float(b2))[0]
+                if cost < best[0]:
+                    best = (cost, float(b1), float(b2))
+    _, b1, b2 = best
+    guesses = {}
+    for delay in range(MAX_DELAY + 1):
+        cost, (d1, d2, gl, gr, ad) = fit(states_at(delay), b1, b2)
+        guesses[delay] = (np.array([d1, d2, gl, gr, b1, b2, ad]), math.sqrt(cost))
+    return guesses
+
+
+def check_excitation(recordings: Sequence[Recording], combinations: np.ndarray) -> None:
+    """IdentificationError unless the commands leave the dead-zone often on both sides."""
+    b1, b2 = combinations[4], combinations[5]
+    for rec in recordings:
+        below, above = rec.command < b1, rec.command > b2
+        for name, side in (('below b1', below), ('above b2', above)):
+            entries = int(np.sum(side[1:] & ~side[:-1])) + int(side[0])
+            if entries < MIN_CROSSINGS:
+                raise IdentificationError(
+                    f'{rec.name}: the command leaves the dead-zone {name} {entries} times '
+                    f'(b1 ~ {b1:.2f} V, b2 ~ {b2:.2f} V): at least {MIN_CROSSINGS} are needed '
+                    'to determine the breakpoints and the gains b0 s_l, b0 s_r')
+
+
+@dataclass
+class Fit:
+    """An identification: the estimates, their 95 % intervals, the residual against the floor."""
+
+    structure: Structure
+    theta: np.ndarray
+    theta_std: np.ndarray
+    combinations: np.ndarray
+    combination_std: np.ndarray
+    resolution: float
+    delay: int
+    period: float
+    residual: float                  # rad rms, position residuals of the fitted segments
+    floor: float                     # rad rms: the quantization's, 0 without a lattice
+    equation_error: np.ndarray       # the initial guess's combinations
+    delay_costs: Dict[int, float]    # residual rms per delay tried
+    seconds: float
+    segments: int
+    velocity_measured: bool
+    states: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 2)))
+
+    @property
+    def residual_ratio(self) -> float:
+        return self.residual / self.floor if self.floor > 0 else math.nan
+
+    def at_floor(self, ratio: float) -> bool:
+        """Whether the residual is within ``ratio`` of the floor (without a lattice: unknown)."""
+        return not self.floor > 0 or self.residual_ratio <= ratio
+
+    def scenario_values(self) -> Dict[str, Value]:
+        """The plant values of the identified scenario file: the fit, the sensor, the nominal."""
+        values = self.structure.plant_values(self.theta)
+        values.update(position_resolution=self.resolution, measurement_delay=self.delay,
+                      velocity_measured=self.velocity_measured)
+        return values
+
+
+def floor_of(resolution: float, positions: np.ndarray) -> float:
+    """One residual unit: the quantization's rms, or 1e-6 of the angles' spread without one."""
+    return resolution * QUANTIZATION_FLOOR if resolution > 0 else \
+        1e-6 * max(float(np.ptp(positions)), 1.0)
+
+
+def _fit_delay(structure: Structure, recordings: Sequence[Recording], delay: int,
+               guess: np.ndarray, floor: float, length: int):
+    smooth = [smoothed(rec, delay)[:2] for rec in recordings]
+    segments = cut(recordings, delay, length, smooth)
+    problem = Problem(structure, segments, floor, None)
+    theta0 = structure.theta_of(guess)
+    solution = problem.solve(np.concatenate([theta0, segments.start.ravel()]))
+    count, span = segments.command.shape
+    positions = solution.fun[:count * span] * floor
+    return solution, problem, float(np.sqrt(np.mean(positions ** 2)))
+
+
+def identify(structure: Structure, recordings: Sequence[Recording]) -> Fit:
+    """Fit ``structure`` to the recordings (their whole length: split off validation first)."""
+    started = time.perf_counter()
+    period = recordings[0].period
+    length = int(round(SEGMENT_SECONDS / period))
+    for rec in recordings:
+        if len(rec.t) * rec.period < MIN_SECONDS or len(rec.t) < 2 * length:
+            raise IdentificationError(
+                f'{rec.name}: {len(rec.t) * rec.period:.2f} s to fit: at least '
+                f'{max(MIN_SECONDS, 2 * SEGMENT_SECONDS):g} s are needed')
+    positions = np.concatenate([rec.position for rec in recordings])
+    resolution = resolution_of(positions)
+    floor = floor_of(resolution, positions)
+    frequency = float(structure.nominal['disturbance_frequency'])
+    guesses = equation_error(recordings, frequency)
+    first = min(guesses, key=lambda d: guesses[d][1])
+    check_excitation(recordings, guesses[first][0])
+    results: Dict[int, tuple] = {}
+    for delay in (first, first - 1, first + 1):       # the next only if the floor is not met
+        if 0 <= delay <= MAX_DELAY:
+            results[delay] = _fit_delay(structure, recordings, delay, guesses[delay][0], floor,
+                                        length)
+            if results[delay][2] <= DELAY_FLOOR_RATIO * floor * (resolution > 0):
+                break
+    costs = {d: r[2] for d, r in results.items()}
+    delay = min(costs, key=costs.get)
+    solution, problem, residual = results[delay]
+    theta, states = problem.split(solution.x)
+    jac = solution.jac
+    dof = max(jac.shape[0] - jac.shape[1], 1)
+    variance = 2.0 * solution.cost / dof
+    covariance = variance * np.linalg.pinv(jac.T @ jac)[:problem.free, :problem.free]
+    gradient = _combination_gradient(structure, theta)
+    combination_cov = gradient @ covariance @ gradient.T
+    return Fit(structure, theta, np.sqrt(np.diag(covariance)), structure.combinations(theta),
+               np.sqrt(np.diag(combination_cov)), resolution, delay, period, residual,
+               resolution * QUANTIZATION_FLOOR, guesses[delay][0], costs,
+               time.perf_counter() - started, problem.segments.command.shape[0],
+               all(rec.velocity_measured for rec in recordings), states)
+
+
+def _combination_gradient(structure: Structure, theta: np.ndarray) -> np.ndarray:
+    base = structure.combinations(theta)
+    gradient = np.zeros((base.size, theta.size))
+    for p in range(theta.size):
+        h = 1e-7 * max(abs(theta[p]), 1.0)
+        shifted = theta.copy()
+        shifted[p] += h
+        gradient[:, p] = (structure.combinations(shifted) - base) / h
+    return gradient
+
+
+@dataclass(frozen=True)
+class Validation:
+    """Free runs of VALIDATION_WINDOW from fitted initial states: compare's fit and the traces."""
+
+    fit_percent: float
+    residual: float
+    t: np.ndarray
+    measured: np.ndarray
+    simulated: np.ndarray
+
+
+def validate(fit: Fit, recording: Recording) -> Validation:
+    """The model's free runs over windows of ``recording``, each from its best initial state.
+
+    The parameters are the fit's; only each window's initial state is estimated, as compare does
+    by default (an unstable joint's single free run drifts from any estimated state).
+    fit = 100 (1 - ||y - y_hat|| / ||y - mean y||).
+    """
+    length = int(round(VALIDATION_WINDOW / fit.period))
+    if len(recording.t) - fit.delay < length:
+        length = len(recording.t) - fit.delay
+    segments = cut([recording], fit.delay, length, [smoothed(recording, fit.delay)[:2]])
+    floor = fit.floor if fit.floor > 0 else floor_of(0.0, recording.position)
+    problem = Problem(fit.structure, segments, floor, fit.theta, continuity=False)
+    solution = problem.solve(segments.start.ravel())
+    _, states = problem.split(solution.x)
+    return compare(fit, states, segments)
+
+
+def fitted_trace(fit: Fit, recordings: Sequence[Recording]) -> Validation:
+    """The fitted segments' prediction against the measured angle (the figure's left part)."""
+    smooth = [smoothed(rec, fit.delay)[:2] for rec in recordings]
+    segments = cut(recordings, fit.delay, int(round(SEGMENT_SECONDS / fit.period)), smooth)
+    return compare(fit, fit.states, segments)
+
+
+def compare(fit: Fit, states: np.ndarray, segments: Segments) -> Validation:
+    """The fit's runs from ``states`` over ``segments`` against the measured angle."""
+    predicted, _ = shoot(fit.structure, [fit.theta], states[None], segments)
+    measured, simulated = segments.measured.ravel(), predicted[0].ravel()
+    error = measured - simulated
+    percent = 100.0 * (1.0 - np.linalg.norm(error) / np.linalg.norm(measured - measured.mean()))
+    return Validation(float(percent), float(np.sqrt(np.mean(error ** 2))), segments.t.ravel(),
+                      measured, simulated)
+
+
+def describe_fixed(structure: Structure) -> List[str]:
+    """``name = value`` of each nominal value the identified scenario keeps."""
+    return [f'{name} = {structure.nominal[name]!r}' for name in structure.fixed]
+
+
+def scenario_document(fit: Fit, nominal: Scenario) -> Dict[str, object]:
+    """The identified scenario file: ``nominal``'s with the fit's plant values, as a document.
+
+    The fitted parameters and the sensor's resolution, delay and velocity sensor are the fit's;
+    the rest of the plant and the whole controller are ``nominal``'s.
+    """
+    rate = nominal.plant['control_rate']
+    plant = {k: v for k, v in fit.scenario_values().items() if k != 'control_rate'}
+    controller = {k: v for k, v in nominal.controller.items() if k != 'control_rate'}
+    return {'/**': {'ros__parameters': {'control_rate': rate}},
+            'plant': {'ros__parameters': plant},
+            'controller': {'ros__parameters': controller}}
+
+
+def sweep_document(fit: Fit, scenario_file: Path, count: int = SWEEP_COUNT) -> Dict[str, object]:
+    """An uncertainty set over the identified scenario: each fitted parameter uniform over its
+    95 % interval (within its allowed range), the scenario file's own controller."""
+    specs = {s.name: s for s in NODE_PARAMETERS['plant']}
+    parameters: Dict[str, object] = {}
+    for p, name in enumerate(fit.structure.names):
+        ends = []
+        for sign in (-1.0, 1.0):
+            theta = fit.theta.copy()
+            theta[p] += sign * 1.96 * fit.theta_std[p]
+            ends.append(fit.structure.plant_values(theta)[fit.structure.scenario_names[p]])
+        low, high = sorted(float(e) for e in ends)
+        spec = specs[fit.structure.scenario_names[p]]
+        low, high = max(low, spec.low), min(high, spec.high)
+        if low < high:
+            parameters[fit.structure.scenario_names[p]] = {'uniform': [low, high]}
+    return {'scenario': str(scenario_file), 'controller': 'file', 'count': count, 'seed': 1,
+            'duration': 20.0, 'parameters': parameters}
