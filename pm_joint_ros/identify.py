@@ -36,9 +36,8 @@ from typing import Optional, Sequence
 
 import yaml
 
-from .core.identification import (IdentificationError, Structure, fitted_trace, identify,
-                                   scenario_document, sweep_document, validate,
-                                   VALIDATION_WINDOW)
+from .core.identification import (Structure, VALIDATION_WINDOW, fitted_trace, identify,
+                                  scenario_document, sweep_document, validate)
 from .core.parameters import ParameterError
 from .core.scenarios import load_scenario, scenario_path
 from .core.uncertainty import load_uncertainty_set

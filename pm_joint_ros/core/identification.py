@@ -59,7 +59,7 @@ MAX_DELAY = 5                # control periods tried
 DELAY_FLOOR_RATIO = 2.0      # a delay whose fit is within this of the floor needs no other
 SWEEP_COUNT = 100            # draws of the identified uncertainty set
 MIN_SECONDS = 2.0            # a recording's fitted part must hold at least this
-MIN_CROSSINGS = 4            # times the command must leave the dead-zone's guess on each side
+MIN_CROSSINGS = 2            # times the command must leave the dead-zone's guess on each side
 QUANTIZATION_FLOOR = 1.0 / math.sqrt(12.0)   # rms of rounding to a lattice, in resolutions
 ENCODER_BITS = range(8, 33)  # a resolution within 1e-9 of 2 pi / 2^n is taken as exactly that
 # the identifiable combinations, as the report names them
@@ -135,7 +135,7 @@ class Structure:
         return {**self.nominal, **given}
 
     def combinations(self, theta: Sequence[float]) -> np.ndarray:
-        """The identifiable combinations (COMBINATIONS) of the fitted parameters."""
+        """What the data determine, COMBINATIONS, at the fitted parameters ``theta``."""
         values = self.plant_values(theta)
         if self.model == 'normalized':
             b0, d1, d2 = (float(values[k]) for k in ('b0', 'd1', 'd2'))
@@ -159,8 +159,9 @@ class Structure:
     def bounds(self) -> Tuple[np.ndarray, np.ndarray]:
         """The fitted parameters' ranges: the dead-zone's signs, positive gains and slopes."""
         inf = np.inf
-        if self.model == 'normalized':
-            low = [-inf, -inf, 1e-3, 1e-3]
+        if self.model == 'normalized':      # the slopes' least, 1e-3, times the nominal b0
+            gain = 1e-3 * float(self.nominal['b0'])
+            low = [-inf, -inf, gain, gain]
         else:
             low = [1e-4, 0.0, 1e-3, 1e-3]
         return (np.array(low + [-1e3, 0.0, -1e3]), np.array([inf] * 4 + [0.0, 1e3, 1e3]))
@@ -264,8 +265,11 @@ class Problem:
         return self.cache[key]
 
     def jacobian(self, z: np.ndarray) -> np.ndarray:
-        """Forward differences, every perturbation in one batch: each parameter, then every
-        segment's y1 at once and every y2 at once (a segment's state moves only its segment)."""
+        """The Jacobian by forward differences, every perturbation in one batch.
+
+        Each parameter, then every segment's y1 at once and every y2 at once: a segment's state
+        moves only its own segment and the defects next to it.
+        """
         theta, states = self.split(z)
         steps = 1e-6 * np.maximum(np.abs(theta), 1.0)
         _, high = self.structure.bounds()
@@ -594,8 +598,11 @@ def scenario_document(fit: Fit, nominal: Scenario) -> Dict[str, object]:
 
 
 def sweep_document(fit: Fit, scenario_file: Path, count: int = SWEEP_COUNT) -> Dict[str, object]:
-    """An uncertainty set over the identified scenario: each fitted parameter uniform over its
-    95 % interval (within its allowed range), the scenario file's own controller."""
+    """An uncertainty set over the identified scenario, as a document.
+
+    Each fitted parameter uniform over its 95 % interval (within its allowed range), under the
+    scenario file's own controller.
+    """
     specs = {s.name: s for s in NODE_PARAMETERS['plant']}
     parameters: Dict[str, object] = {}
     for p, name in enumerate(fit.structure.names):

@@ -146,4 +146,3 @@ def summary_lines(fit: Fit, validations: Mapping[str, Validation]) -> List[str]:
                                               if fit.floor > 0 else ''))
     lines += [f'validation {name}: fit {v.fit_percent:.3f} %' for name, v in validations.items()]
     return lines
-

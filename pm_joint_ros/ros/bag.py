@@ -176,8 +176,10 @@ def find_bag(path: Path) -> Path:
 
 
 def read_recording(path: Path) -> Recording:
-    """What a real joint gives, from a bag or a run folder: ``voltage_command`` and the measured
-    ``joint_states``, never the ground truth (``true_joint_states``, ``actuator_output``).
+    """What a real joint gives, from a bag or a run folder: commands and measured angles.
+
+    Only ``voltage_command`` and ``joint_states`` are read, never the ground truth
+    (``true_joint_states``, ``actuator_output``).
 
     The k-th command is paired with the k-th state, as the controller answers each state with one
     command (in lockstep exactly); t_k is the state's stamp, and a state published again with the
