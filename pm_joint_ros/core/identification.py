@@ -28,9 +28,10 @@ the one whose output-error fit leaves the least residual.
 
 Identifiable: b0 and the dead-zone's slopes enter only as their products, so the fit has
 ``gain_lower = b0 s_l`` and ``gain_upper = b0 s_r`` and b0 stays nominal (normalized form); the
-physical pair's torques all scale with 1 / Ic and its drive with k0, so Ic and k0 stay nominal
-and the lever arm, the damping and the slopes are fitted (their linearization, ``MusclePair.
-linearized``, is reported as the same combinations). The disturbance's frequency stays nominal.
+physical pair's torques all scale with 1 / Ic, so Ic stays nominal, and the lever arm (which the
+drive's y^2 curvature determines), k0, the damping and the slopes are fitted (their
+linearization, ``MusclePair.linearized``, is reported as the same combinations). The
+disturbance's frequency stays nominal.
 """
 from __future__ import annotations
 
@@ -56,6 +57,7 @@ CONTINUITY_WEIGHT = 10.0     # a defect of one floor between segments weighs as 
 VALIDATION_WINDOW = 2.0      # s: the free runs of the validation fit, each from its own state
 SMOOTHING_SECONDS = 0.05     # Savitzky-Golay window of the equation-error fit's derivatives
 MAX_DELAY = 5                # control periods tried
+LEVER_ARM_STARTS = (1.0, 0.7, 1.3)   # times the nominal R: the physical fit's starts
 DELAY_FLOOR_RATIO = 2.0      # a delay whose fit is within this of the floor needs no other
 SWEEP_COUNT = 100            # draws of the identified uncertainty set
 MIN_SECONDS = 2.0            # a recording's fitted part must hold at least this
@@ -107,64 +109,83 @@ class Structure:
 
     @property
     def names(self) -> Tuple[str, ...]:
-        """The fitted parameters, in the fit's order."""
-        first = ('d1', 'd2', 'gain_lower', 'gain_upper') if self.model == 'normalized' \
-            else ('radius', 'damping', 'slope_lower', 'slope_upper')
-        return first + ('deadzone_lower', 'deadzone_upper', 'disturbance_amplitude')
+        """The fitted parameters, in the fit's order: the combinations (and the lever arm).
+
+        Fitting the combinations themselves keeps the Jacobian's columns apart; the physical
+        pair's lever arm is then left with what only it moves, the drive's y^2 curvature.
+        """
+        return COMBINATIONS + (('radius',) if self.model == 'physical' else ())
 
     @property
     def scenario_names(self) -> Tuple[str, ...]:
-        """The scenario file's names of the fitted parameters (b0 s as the slope s)."""
-        return tuple(n.replace('gain_', 'slope_') for n in self.names)
+        """The scenario file's plant parameters that the fit sets."""
+        first = ('d1', 'd2') if self.model == 'normalized' else ('radius', 'k0', 'damping')
+        return first + ('slope_lower', 'slope_upper', 'deadzone_lower', 'deadzone_upper',
+                        'disturbance_amplitude')
 
     @property
     def fixed(self) -> Tuple[str, ...]:
         """The nominal values the scenario file keeps (what the data cannot separate)."""
         if self.model == 'normalized':
             return ('b0', 'disturbance_frequency', 'input_limit')
-        return ('k0', 'inertia', 'u0', 'kv', 'kf1', 'kf2', 'kf3', 'kf4', 'eps0', 'l0',
+        return ('inertia', 'u0', 'kv', 'kf1', 'kf2', 'kf3', 'kf4', 'eps0', 'l0',
                 'disturbance_frequency', 'input_limit')
+
+    def _unit_drive(self, radius: float) -> Tuple[float, float]:
+        """(b0, d1) of the pair with this lever arm and k0 = 1 (both are linear in k0)."""
+        b0, d1, _ = build(MusclePair, {**self.nominal, 'radius': radius, 'k0': 1.0}).linearized()
+        return b0, d1
 
     def plant_values(self, theta: Sequence[float]) -> Dict[str, Value]:
         """The scenario file's plant values of the fitted parameters ``theta``."""
-        given = dict(zip(self.names, (float(x) for x in theta)))
+        d1, d2, gl, gr, b1, b2, ad = (float(x) for x in theta[:len(COMBINATIONS)])
+        given: Dict[str, Value] = {'deadzone_lower': b1, 'deadzone_upper': b2,
+                                   'disturbance_amplitude': ad}
         if self.model == 'normalized':
             b0 = float(self.nominal['b0'])
-            given['slope_lower'] = given.pop('gain_lower') / b0
-            given['slope_upper'] = given.pop('gain_upper') / b0
+            given.update(d1=d1, d2=d2)
+        else:
+            radius = float(theta[-1])
+            unit_b0, unit_d1 = self._unit_drive(radius)
+            k0 = d1 / unit_d1
+            b0 = unit_b0 * k0
+            given.update(radius=radius, k0=k0, damping=-d2 * float(self.nominal['inertia']))
+        given.update(slope_lower=gl / b0, slope_upper=gr / b0)
         return {**self.nominal, **given}
 
     def combinations(self, theta: Sequence[float]) -> np.ndarray:
         """What the data determine, COMBINATIONS, at the fitted parameters ``theta``."""
-        values = self.plant_values(theta)
-        if self.model == 'normalized':
-            b0, d1, d2 = (float(values[k]) for k in ('b0', 'd1', 'd2'))
-        else:
-            b0, d1, d2 = build(MusclePair, values).linearized()
-        return np.array([d1, d2, b0 * float(values['slope_lower']),
-                         b0 * float(values['slope_upper']), float(values['deadzone_lower']),
-                         float(values['deadzone_upper']), float(values['disturbance_amplitude'])])
+        return np.asarray(theta[:len(COMBINATIONS)], dtype=float)
 
     def theta_of(self, combinations: Sequence[float]) -> np.ndarray:
-        """The fitted parameters that give these combinations (the equation-error guess)."""
-        d1, d2, gl, gr, b1, b2, ad = (float(x) for x in combinations)
+        """The fitted parameters from these combinations (the equation-error guess)."""
+        extra = [float(self.nominal['radius'])] if self.model == 'physical' else []
+        return np.array([float(x) for x in combinations] + extra)
+
+    def starts(self, combinations: Sequence[float]) -> List[np.ndarray]:
+        """The fit's starts from the equation-error guess: the lever arm at several values."""
         if self.model == 'normalized':
-            return np.array([d1, d2, gl, gr, b1, b2, ad])
-        m = build(MusclePair, self.nominal)
-        b0_nom, d1_nom, _ = m.linearized()
-        radius = m.radius * math.sqrt(max(d1 / d1_nom, 1e-3))     # d1 ~ R^2
-        b0 = b0_nom * radius / m.radius                             # b0 ~ R
-        return np.array([radius, -d2 * m.inertia, gl / b0, gr / b0, b1, b2, ad])
+            return [self.theta_of(combinations)]
+        return [np.concatenate([self.theta_of(combinations)[:-1], [factor * float(
+            self.nominal['radius'])]]) for factor in LEVER_ARM_STARTS]
 
     def bounds(self) -> Tuple[np.ndarray, np.ndarray]:
-        """The fitted parameters' ranges: the dead-zone's signs, positive gains and slopes."""
+        """The fitted parameters' ranges: the dead-zone's signs, gains of slopes >= 1e-3.
+
+        Physical: k0 > 0 and the damping >= 0 give d1 the sign of the nominal's, d2 <= 0.
+        """
         inf = np.inf
-        if self.model == 'normalized':      # the slopes' least, 1e-3, times the nominal b0
+        if self.model == 'normalized':
             gain = 1e-3 * float(self.nominal['b0'])
-            low = [-inf, -inf, gain, gain]
+            low, high = [-inf, -inf, gain, gain], [inf] * 4
         else:
-            low = [1e-4, 0.0, 1e-3, 1e-3]
-        return (np.array(low + [-1e3, 0.0, -1e3]), np.array([inf] * 4 + [0.0, 1e3, 1e3]))
+            unit_b0, unit_d1 = self._unit_drive(float(self.nominal['radius']))
+            gain = 1e-3 * unit_b0 * 1e-6
+            d1 = (-inf, -1e-9) if unit_d1 < 0 else (1e-9, inf)
+            low, high = [d1[0], -inf, gain, gain], [d1[1], 0.0, inf, inf]
+        low += [-1e3, 0.0, -1e3] + ([1e-4] if self.model == 'physical' else [])
+        high += [0.0, 1e3, 1e3] + ([10.0] if self.model == 'physical' else [])
+        return np.array(low), np.array(high)
 
 
 @dataclass(frozen=True)
@@ -432,8 +453,7 @@ class Fit:
     structure: Structure
     theta: np.ndarray
     theta_std: np.ndarray
-    combinations: np.ndarray
-    combination_std: np.ndarray
+    scenario_std: Dict[str, float]   # of the scenario file's fitted values (delta method)
     resolution: float
     delay: int
     period: float
@@ -445,6 +465,14 @@ class Fit:
     segments: int
     velocity_measured: bool
     states: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 2)))
+
+    @property
+    def combinations(self) -> np.ndarray:
+        return self.structure.combinations(self.theta)
+
+    @property
+    def combination_std(self) -> np.ndarray:
+        return self.theta_std[:len(COMBINATIONS)]
 
     @property
     def residual_ratio(self) -> float:
@@ -469,15 +497,26 @@ def floor_of(resolution: float, positions: np.ndarray) -> float:
 
 
 def _fit_delay(structure: Structure, recordings: Sequence[Recording], delay: int,
-               guess: np.ndarray, floor: float, length: int):
+               guess: np.ndarray, floor: float, length: int, enough: float):
+    """The output-error fit at one delay from each start in turn, until one leaves ``enough``.
+
+    The physical pair's lever arm starts at the nominal, then at LEVER_ARM_STARTS times it: from
+    above the true one the fit can stop in a minimum of the curvature (18.8 floors on a joint of
+    the validation, 1.0 from below).
+    """
     smooth = [smoothed(rec, delay)[:2] for rec in recordings]
     segments = cut(recordings, delay, length, smooth)
     problem = Problem(structure, segments, floor, None)
-    theta0 = structure.theta_of(guess)
-    solution = problem.solve(np.concatenate([theta0, segments.start.ravel()]))
     count, span = segments.command.shape
-    positions = solution.fun[:count * span] * floor
-    return solution, problem, float(np.sqrt(np.mean(positions ** 2)))
+    best = None
+    for theta0 in structure.starts(guess):
+        solution = problem.solve(np.concatenate([theta0, segments.start.ravel()]))
+        residual = float(np.sqrt(np.mean((solution.fun[:count * span] * floor) ** 2)))
+        if best is None or residual < best[2]:
+            best = (solution, problem, residual)
+        if residual <= enough:
+            break
+    return best
 
 
 def identify(structure: Structure, recordings: Sequence[Recording]) -> Fit:
@@ -500,9 +539,10 @@ def identify(structure: Structure, recordings: Sequence[Recording]) -> Fit:
     results: Dict[int, tuple] = {}
     for delay in (first, first - 1, first + 1):       # the next only if the floor is not met
         if 0 <= delay <= MAX_DELAY:
+            enough = DELAY_FLOOR_RATIO * floor * (resolution > 0)
             results[delay] = _fit_delay(structure, recordings, delay, guesses[delay][0], floor,
-                                        length)
-            if results[delay][2] <= DELAY_FLOOR_RATIO * floor * (resolution > 0):
+                                        length, enough)
+            if results[delay][2] <= enough:
                 break
     costs = {d: r[2] for d, r in results.items()}
     delay = min(costs, key=costs.get)
@@ -512,23 +552,28 @@ def identify(structure: Structure, recordings: Sequence[Recording]) -> Fit:
     dof = max(jac.shape[0] - jac.shape[1], 1)
     variance = 2.0 * solution.cost / dof
     covariance = variance * np.linalg.pinv(jac.T @ jac)[:problem.free, :problem.free]
-    gradient = _combination_gradient(structure, theta)
-    combination_cov = gradient @ covariance @ gradient.T
-    return Fit(structure, theta, np.sqrt(np.diag(covariance)), structure.combinations(theta),
-               np.sqrt(np.diag(combination_cov)), resolution, delay, period, residual,
+    gradient = _scenario_gradient(structure, theta)
+    scenario_std = dict(zip(structure.scenario_names,
+                            np.sqrt(np.diag(gradient @ covariance @ gradient.T)).tolist()))
+    return Fit(structure, theta, np.sqrt(np.diag(covariance)), scenario_std, resolution,
+               delay, period, residual,
                resolution * QUANTIZATION_FLOOR, guesses[delay][0], costs,
                time.perf_counter() - started, problem.segments.command.shape[0],
                all(rec.velocity_measured for rec in recordings), states)
 
 
-def _combination_gradient(structure: Structure, theta: np.ndarray) -> np.ndarray:
-    base = structure.combinations(theta)
+def _scenario_gradient(structure: Structure, theta: np.ndarray) -> np.ndarray:
+    """d(the scenario file's fitted values) / d theta, by forward differences."""
+    def values(x: np.ndarray) -> np.ndarray:
+        plant = structure.plant_values(x)
+        return np.array([float(plant[name]) for name in structure.scenario_names])
+    base = values(theta)
     gradient = np.zeros((base.size, theta.size))
     for p in range(theta.size):
-        h = 1e-7 * max(abs(theta[p]), 1.0)
+        h = 1e-7 * max(abs(theta[p]), 1e-3)
         shifted = theta.copy()
         shifted[p] += h
-        gradient[:, p] = (structure.combinations(shifted) - base) / h
+        gradient[:, p] = (values(shifted) - base) / h
     return gradient
 
 
@@ -604,17 +649,13 @@ def sweep_document(fit: Fit, scenario_file: Path, count: int = SWEEP_COUNT) -> D
     scenario file's own controller.
     """
     specs = {s.name: s for s in NODE_PARAMETERS['plant']}
+    values = fit.structure.plant_values(fit.theta)
     parameters: Dict[str, object] = {}
-    for p, name in enumerate(fit.structure.names):
-        ends = []
-        for sign in (-1.0, 1.0):
-            theta = fit.theta.copy()
-            theta[p] += sign * 1.96 * fit.theta_std[p]
-            ends.append(fit.structure.plant_values(theta)[fit.structure.scenario_names[p]])
-        low, high = sorted(float(e) for e in ends)
-        spec = specs[fit.structure.scenario_names[p]]
-        low, high = max(low, spec.low), min(high, spec.high)
+    for name, std in fit.scenario_std.items():
+        value = float(values[name])
+        low = float(max(value - 1.96 * std, specs[name].low))
+        high = float(min(value + 1.96 * std, specs[name].high))
         if low < high:
-            parameters[fit.structure.scenario_names[p]] = {'uniform': [low, high]}
+            parameters[name] = {'uniform': [low, high]}
     return {'scenario': str(scenario_file), 'controller': 'file', 'count': count, 'seed': 1,
             'duration': 20.0, 'parameters': parameters}

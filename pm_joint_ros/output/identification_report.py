@@ -34,10 +34,10 @@ LEFT_OUT = {
     'normalized': 'b0 (only b0 s_l and b0 s_r are determined), the disturbance frequency w_d, '
                   'the valve limit; noise beyond the quantization, any unmodelled friction or '
                   'hysteresis shows as residual above the floor',
-    'physical': 'Ic and k0 (every torque scales with 1/Ic, the drive with k0), u0, kv, the '
-                'force factors, eps0, l0 (so the y^2 curvature of the drive, about 0.3 % of it '
-                'at 1 rad, follows the fitted lever arm, not the true one), the disturbance '
-                'frequency w_d, the valve limit',
+    'physical': 'Ic (every torque scales with 1/Ic: k0 and the damping are per the nominal '
+                'Ic), u0, kv (the pressure clamp at V = u0 / kv), the force factors, eps0, l0, '
+                'the disturbance frequency w_d, the valve limit; the lever arm rests on the '
+                "drive's y^2 curvature, about 0.3 % of the drive at 1 rad",
 }
 
 
@@ -100,9 +100,8 @@ def write_report(out: Path, fit: Fit, recordings: Sequence[Recording], nominal: 
     values = fit.scenario_values()
     lines += ['', 'As the scenario file has them (fitted parameters):', '',
               markdown_table(['parameter', 'value', '95 % +-'], 1, [
-                  [name, _number(values[name]), _number(1.96 * fit.theta_std[p]
-                                                        * _slope_scale(fit, name))]
-                  for p, name in enumerate(fit.structure.scenario_names)]),
+                  [name, _number(values[name]), _number(1.96 * std)]
+                  for name, std in fit.scenario_std.items()]),
               '', f'Fixed at the nominal values: {", ".join(describe_fixed(fit.structure))}.',
               '', f'What the model leaves out: {LEFT_OUT[fit.structure.model]}.', '',
               '## Residual and validation', '',
@@ -128,13 +127,6 @@ def write_report(out: Path, fit: Fit, recordings: Sequence[Recording], nominal: 
     report = out / 'report.md'
     report.write_text('\n'.join(lines) + '\n')
     return report
-
-
-def _slope_scale(fit: Fit, name: str) -> float:
-    """A slope's interval is its gain's over the nominal b0 (normalized form)."""
-    if fit.structure.model == 'normalized' and name.startswith('slope_'):
-        return 1.0 / float(fit.structure.nominal['b0'])
-    return 1.0
 
 
 def summary_lines(fit: Fit, validations: Mapping[str, Validation]) -> List[str]:
