@@ -16,6 +16,7 @@
 
     .venv/bin/python tools/identify_validation.py --model normalized|physical [--count 20]
         [--first 0] [--seed 1] [--out rows.jsonl] [--no-loop]
+    .venv/bin/python tools/identify_validation.py --table rows.jsonl [...]
 
 Joint k: the experiment's scenario (config/identification/) with its plant constants times
 factors drawn from U[0.7, 1.3] (``default_rng([seed, k])``; normalized b0, d1, d2; physical
@@ -25,7 +26,8 @@ inertia, damping, radius, k0) and the k-th dead-zone of the random dead-zone set
 30 % is held out; a second recording of the same joint follows the multisine reference
 (0.5 sin t + 0.3 sin 2.7t) for the free-run fit. With the loop (default), the file controller's
 study row on the identified scenario is compared with the one on the true joint. One JSON line
-per joint, then a Markdown table of every joint and the worst of each column.
+per joint, then a Markdown table of every joint and the worst of each column (``--table``: the
+table of rows written before).
 """
 import argparse
 import dataclasses
@@ -38,7 +40,7 @@ from typing import Dict, List
 import numpy as np
 
 from pm_joint_ros.core import identification as idf
-from pm_joint_ros.core.parameters import ReferenceParameters
+from pm_joint_ros.core.parameters import ReferenceParameters, build_muscles
 from pm_joint_ros.core.scenarios import Scenario, load_scenario, scenario_path
 from pm_joint_ros.core.study_runs import FILE, run
 from pm_joint_ros.core.uncertainty import load_uncertainty_set
@@ -101,7 +103,9 @@ def one_joint(model: str, k: int, seed: int, deadzones, loop: bool) -> Dict[str,
                                                      / np.delete(true, [4, 5])))),
                combination_errors=dict(zip(idf.COMBINATIONS, (float(e) for e in errors))),
                held_out_fit=idf.validate(fit, tail).fit_percent,
-               multisine_fit=idf.validate(fit, second).fit_percent)
+               multisine_fit=idf.validate(fit, second).fit_percent,
+               **({'radius_error': float(fit.theta[-1] / plant['radius'] - 1.0)}
+                  if model == 'physical' else {}))
     if loop:
         identified = with_plant(nominal, fit.scenario_values())
         actual = with_plant(nominal, plant)
@@ -113,15 +117,13 @@ def one_joint(model: str, k: int, seed: int, deadzones, loop: bool) -> Dict[str,
 
 
 def true_combinations(model: str, scenario: Scenario) -> np.ndarray:
-    """The identifiable combinations of the true joint (the structure's, at its values)."""
-    structure = idf.Structure(model, scenario.plant)
-    names = structure.names
-    values = dict(scenario.plant)
-    if model == 'normalized':
-        b0 = float(values['b0'])
-        values['gain_lower'] = b0 * float(values['slope_lower'])
-        values['gain_upper'] = b0 * float(values['slope_upper'])
-    return structure.combinations([float(values[n]) for n in names])
+    """The identifiable combinations of the true joint: d1, d2, b0 s_l, b0 s_r, b1, b2, A_d."""
+    p = scenario.plant
+    b0, d1, d2 = (float(p[k]) for k in ('b0', 'd1', 'd2')) if model == 'normalized' \
+        else build_muscles(p).linearized()
+    return np.array([d1, d2, b0 * float(p['slope_lower']), b0 * float(p['slope_upper']),
+                     float(p['deadzone_lower']), float(p['deadzone_upper']),
+                     float(p['disturbance_amplitude'])])
 
 
 def table(rows: List[Dict[str, object]]) -> str:
@@ -137,18 +139,34 @@ def table(rows: List[Dict[str, object]]) -> str:
         return '-' if value is None else str(value)
     for r in rows:
         lines.append('| ' + ' | '.join(cell(r.get(c)) for c in columns) + ' |')
+    worst = {c: max((r[c] for r in rows if isinstance(r.get(c), float)), key=abs, default=None)
+             for c in columns[1:] if c not in ('delay', 'resolution_exact')}
+    worst.update(joint='worst', delay=sorted({r.get('delay') for r in rows}),
+                 resolution_exact=all(r.get('resolution_exact') for r in rows))
+    for name in ('held_out_fit', 'multisine_fit'):
+        worst[name] = min((r[name] for r in rows if name in r), default=None)
+    lines.append('| ' + ' | '.join(cell(worst.get(c)) for c in columns) + ' |')
     return '\n'.join(lines)
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    parser.add_argument('--model', choices=tuple(EXPERIMENT), required=True)
+    parser.add_argument('--model', choices=tuple(EXPERIMENT))
+    parser.add_argument('--table', nargs='+', type=Path, default=None, metavar='ROWS',
+                        help='print the table of JSON-line files instead')
     parser.add_argument('--count', type=int, default=20)
     parser.add_argument('--first', type=int, default=0)
     parser.add_argument('--seed', type=int, default=1)
     parser.add_argument('--out', type=Path, default=None, help='JSON lines, appended per joint')
     parser.add_argument('--no-loop', action='store_true', help='without the study rows')
     args = parser.parse_args()
+    if args.table:
+        rows = [json.loads(line) for path in args.table for line in path.read_text().splitlines()]
+        for model in sorted({r['model'] for r in rows}):
+            print(f'{model}:\n\n' + table([r for r in rows if r['model'] == model]) + '\n')
+        return 0
+    if args.model is None:
+        parser.error('--model is needed to run joints')
     deadzones = load_uncertainty_set(DEADZONES)
     rows = []
     for k in range(args.first, args.first + args.count):
