@@ -20,6 +20,8 @@ the study's run: the same controller built the same way, the same simulation, th
 from __future__ import annotations
 
 import dataclasses
+import functools
+from types import MappingProxyType
 from typing import Dict, Mapping, Optional, Tuple
 
 from .control_law import PRESETS, Law
@@ -49,6 +51,12 @@ ROW_KEYS = ('scenario', 'controller', 'gains', 'control_rate', 'duration') + DEA
     + METRIC_KEYS + COMPENSATION_KEYS
 
 
+@functools.lru_cache(maxsize=None)
+def preset_values(preset: str) -> Mapping[str, Value]:
+    """The gains of a preset by parameter name (read once: a sweep builds a controller a run)."""
+    return MappingProxyType(dataclasses.asdict(PRESETS[preset]))
+
+
 def controller_for(scenario: Scenario, name: str,
                    overrides: Optional[Mapping[str, Value]] = None):
     """The study's controller ``name`` (CONTROLLERS), built from the scenario's controller values.
@@ -66,7 +74,7 @@ def controller_for(scenario: Scenario, name: str,
     if name not in PRESET_CONTROLLERS:
         raise ParameterError(f"controller {name!r} must be one of {', '.join(CONTROLLERS)}")
     law, preset = PRESET_CONTROLLERS[name]
-    values = {**scenario.controller, **dataclasses.asdict(PRESETS[preset]), 'law': law.value,
+    values = {**scenario.controller, **preset_values(preset), 'law': law.value,
               'preset': preset, **overrides}
     law = build_oracle(values, build_plant(scenario.plant).actuator.deadzone) \
         if name.startswith(ORACLE) else build_controller(values)
