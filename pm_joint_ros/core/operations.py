@@ -61,18 +61,20 @@ def dot_last(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def vector_matrix(x: np.ndarray, a: np.ndarray, out: np.ndarray) -> np.ndarray:
-    """x^T a into ``out``: x (..., k), a (..., k, n); the terms x_j a_j added in order of j."""
-    np.multiply(x[..., 0, None], a[..., 0, :], out=out)
-    for j in range(1, x.shape[-1]):
-        out += x[..., j, None] * a[..., j, :]
+    """x^T a into ``out``: x (..., k), a (..., k, n) (k >= 2); the terms x_j a_j added in order."""
+    terms = x[..., :, None] * a
+    np.add(terms[..., 0, :], terms[..., 1, :], out=out)
+    for j in range(2, x.shape[-1]):
+        out += terms[..., j, :]
     return out
 
 
 def matrix_vector(a: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """a x: a (..., n, k), x (..., k); the terms a_j x_j (columns of a) added in order of j."""
-    out = a[..., 0] * x[..., 0, None]
-    for j in range(1, x.shape[-1]):
-        out += a[..., j] * x[..., j, None]
+    """a x: a (..., n, k), x (..., k) (k >= 2); the terms a_j x_j (columns) added in order."""
+    terms = a * x[..., None, :]
+    out = terms[..., 0] + terms[..., 1]
+    for j in range(2, x.shape[-1]):
+        out += terms[..., j]
     return out
 
 
