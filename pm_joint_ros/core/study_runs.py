@@ -20,6 +20,8 @@ the study's run: the same controller built the same way, the same simulation, th
 from __future__ import annotations
 
 import dataclasses
+import functools
+from types import MappingProxyType
 from typing import Dict, Mapping, Optional, Tuple
 
 from .control_law import PRESETS, Law
@@ -49,6 +51,12 @@ ROW_KEYS = ('scenario', 'controller', 'gains', 'control_rate', 'duration') + DEA
     + METRIC_KEYS + COMPENSATION_KEYS
 
 
+@functools.lru_cache(maxsize=None)
+def preset_values(preset: str) -> Mapping[str, Value]:
+    """The gains of a preset by parameter name (read once: a sweep builds a controller a run)."""
+    return MappingProxyType(dataclasses.asdict(PRESETS[preset]))
+
+
 def controller_values(scenario: Scenario, name: str,
                       overrides: Optional[Mapping[str, Value]] = None) -> Dict[str, Value]:
     """The controller parameter values of the study's controller ``name`` (CONTROLLERS).
@@ -64,7 +72,7 @@ def controller_values(scenario: Scenario, name: str,
     if name not in PRESET_CONTROLLERS:
         raise ParameterError(f"controller {name!r} must be one of {', '.join(CONTROLLERS)}")
     law, preset = PRESET_CONTROLLERS[name]
-    return {**scenario.controller, **dataclasses.asdict(PRESETS[preset]), 'law': law.value,
+    return {**scenario.controller, **preset_values(preset), 'law': law.value,
             'preset': preset, **overrides}
 
 
