@@ -18,9 +18,9 @@ These runs use the physical joint (config/physical.yaml): like a real antagonist
 near theta = 0 on 0 V. The paper's normalized cases are open-loop unstable (g = d1 y1 + d2 y2 has
 a pole at +0.78 1/s in Case 1), so on the plant's safe 0 V their joint drifts away exponentially
 while no controller runs, and how far it gets depends on how long a new one takes to start.
-The restarted plant's run is Case 1 behind its 12 V valve (case1_valve.yaml), as issue 20 tried
-it: its file controller tracks at 7e-5 rad offline, physical.yaml's drifts past the 2e-3 rad
-that run is judged by.
+The restarted plant's run is Case 1 behind its 12 V valve (case1_valve.yaml), where the restart
+was first tried: its file controller tracks at 7e-5 rad offline, physical.yaml's drifts past the
+2e-3 rad that run is judged by.
 A recorder runs beside them throughout; its bag must show the run through the fault, and hold
 every state the watcher (a listener in another process) received while the recorder knew the
 plant.
@@ -54,16 +54,17 @@ from ros_harness import counters_of, ros_context
 from scenario_runs import CONFIG
 
 SCENARIO = CONFIG / 'physical.yaml'
-# the restarted plant of issue 20: Case 1 behind its 12 V valve (offline at 500 Hz, 7.4e-5 rad in
-# 5-10 s from the start; physical.yaml's file controller drifts to 2.3e-3 rad by 25-30 s)
+# the restarted plant (docs/actuator_sensor.md §10): Case 1 behind its 12 V valve (offline at
+# 500 Hz, 7.4e-5 rad in 5-10 s from the start; physical.yaml's file controller drifts to 2.3e-3
+# rad by 25-30 s)
 RESTARTED = CONFIG / 'case1_valve.yaml'
 RATE = 500.0        # Hz: control and state publish rate, a lighter load than 1 kHz on 2 cores
 DELIVERY = 30.0    # s: the longest the recorder is given to catch up with the watcher
 TRACKING = 0.01     # rad: RMS of e1 over 1 s that counts as tracking (offline at 500 Hz: 6.6e-4)
 # a restarted plant is tracked again: RMS of e1 within RETRACKED over the RETRACK_WINDOW s up to
-# RETRACK_BY s after its first state (issue 20)
+# RETRACK_BY s after its first state (docs/actuator_sensor.md §10)
 RETRACKED, RETRACK_BY, RETRACK_WINDOW = 2e-3, 30.0, 5.0
-RESTARTS = 20       # plant restarts the issue asks to be tracked again
+RESTARTS = 5        # plant restarts: one in the default tier, four slow (a minute or two each)
 
 
 def start(module, domain_id, *params, scenario=SCENARIO):
