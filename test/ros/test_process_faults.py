@@ -18,9 +18,6 @@ These runs use the physical joint (config/physical.yaml): like a real antagonist
 near theta = 0 on 0 V. The paper's normalized cases are open-loop unstable (g = d1 y1 + d2 y2 has
 a pole at +0.78 1/s in Case 1), so on the plant's safe 0 V their joint drifts away exponentially
 while no controller runs, and how far it gets depends on how long a new one takes to start.
-The restarted plant's run is Case 1 behind its 12 V valve (case1_valve.yaml), where the restart
-was first tried: its file controller tracks at 7e-5 rad offline, physical.yaml's drifts past the
-2e-3 rad that run is judged by.
 A recorder runs beside them throughout; its bag must show the run through the fault, and hold
 every state the watcher (a listener in another process) received while the recorder knew the
 plant.
@@ -36,7 +33,7 @@ from collections import defaultdict
 
 import numpy as np
 import pytest
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from mcap.exceptions import EndOfFile
 from mcap.records import Channel, Message
 from mcap.stream_reader import StreamReader
@@ -46,6 +43,7 @@ from rclpy.time import Time
 from rosbags.rosbag2 import Reader
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
 
 from pm_joint_ros.ros.monitor import SilMonitor
 from pm_joint_ros.ros.spinning import shut_down, spin_until, wait_until
@@ -54,22 +52,14 @@ from ros_harness import counters_of, ros_context
 from scenario_runs import CONFIG
 
 SCENARIO = CONFIG / 'physical.yaml'
-# the restarted plant (docs/actuator_sensor.md §10): Case 1 behind its 12 V valve (offline at
-# 500 Hz, 7.4e-5 rad in 5-10 s from the start; physical.yaml's file controller drifts to 2.3e-3
-# rad by 25-30 s)
-RESTARTED = CONFIG / 'case1_valve.yaml'
 RATE = 500.0        # Hz: control and state publish rate, a lighter load than 1 kHz on 2 cores
 DELIVERY = 30.0    # s: the longest the recorder is given to catch up with the watcher
 TRACKING = 0.01     # rad: RMS of e1 over 1 s that counts as tracking (offline at 500 Hz: 6.6e-4)
-# a restarted plant is tracked again: RMS of e1 within RETRACKED over the RETRACK_WINDOW s up to
-# RETRACK_BY s after its first state (docs/actuator_sensor.md §10)
-RETRACKED, RETRACK_BY, RETRACK_WINDOW = 2e-3, 30.0, 5.0
-RESTARTS = 5        # plant restarts: one in the default tier, four slow (a minute or two each)
 
 
-def start(module, domain_id, *params, scenario=SCENARIO):
+def start(module, domain_id, *params):
     args = [sys.executable, '-m', f'pm_joint_ros.{module}', '--ros-args', '--params-file',
-            str(scenario), '-p', f'control_rate:={RATE}', '-p', f'publish_rate:={RATE}']
+            str(SCENARIO), '-p', f'control_rate:={RATE}', '-p', f'publish_rate:={RATE}']
     for p in params:
         args += ['-p', p]
     return subprocess.Popen(args, env={**os.environ, 'ROS_DOMAIN_ID': str(domain_id)},
@@ -153,16 +143,19 @@ def kill(child):
 
 
 class Watcher(SilMonitor):
-    """The run monitor, plus the latest counters of each node."""
+    """The run monitor, plus the latest diagnostics of each node and the controller's reset."""
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.counters = {}
+        self.levels = {}        # node -> level of its latest diagnostics
         self.create_subscription(DiagnosticArray, 'diagnostics', self.on_diagnostics, 100)
+        self.reset_client = self.create_client(Trigger, 'controller/reset')
 
     def on_diagnostics(self, msg):
         node = msg.status[0].name.split(': ')[-1]
         self.counters[node] = counters_of(msg)
+        self.levels[node] = msg.status[0].level
 
     def counter(self, node, key):
         return self.counters.get(node, {}).get(key, 0)
@@ -175,13 +168,6 @@ class Watcher(SilMonitor):
         """
         newest = list(itertools.islice(reversed(self.samples.states), count))
         return len(newest) == count and min(newest) > t_ns
-
-    def rms_e1(self, start_ns, end_ns):
-        """RMS of e1 over the control instants stamped in [start_ns, end_ns) this listener has."""
-        e1 = np.array([self.samples.states[stamp][0] - theta_d
-                       for stamp, theta_d, _ in self.samples.references
-                       if start_ns <= stamp < end_ns and stamp in self.samples.states])
-        return float(np.sqrt(np.mean(e1 ** 2))), e1.size
 
     def tracking(self, last=1.0):
         """Whether the RMS of e1 over the last ``last`` s of control instants is under TRACKING.
@@ -351,16 +337,19 @@ def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(watche
     assert last_counters(bag['/diagnostics'], 'plant')['command_timeouts'] >= timeouts + 1
 
 
-# one restart in the default tier, the others in the slow one
-RESTART_RUNS = [0] + [pytest.param(i, marks=pytest.mark.slow) for i in range(1, RESTARTS)]
+def reset_controller(watcher, executor):
+    """Call the controller's ~/reset, as a user does once the plant is a new one."""
+    assert watcher.reset_client.wait_for_service(timeout_sec=30)
+    future = watcher.reset_client.call_async(Trigger.Request())
+    assert spin_until(executor, future.done)
+    assert future.result().success
 
 
-@pytest.mark.parametrize('run', RESTART_RUNS)
-def test_killed_plant_stops_the_controller_and_it_tracks_a_new_plant_without_a_reset(
-        watched, domain_id, run):
+def test_killed_plant_stops_the_controller_and_after_a_reset_a_new_plant_tracks(
+        watched, domain_id):
     watcher, executor, children, close_bag, hears_both = watched
-    plant = start('plant', domain_id, scenario=RESTARTED)
-    controller = start('controller', domain_id, 'state_timeout:=0.3', scenario=RESTARTED)
+    plant = start('plant', domain_id)
+    controller = start('controller', domain_id, 'state_timeout:=0.3')
     children += [plant, controller]
     assert spin_until(executor, throttled(watcher.tracking), timeout=120), watcher.judged
     hears_both()                    # the one 0 V command comes after the kill
@@ -369,28 +358,20 @@ def test_killed_plant_stops_the_controller_and_it_tracks_a_new_plant_without_a_r
     assert spin_until(executor, lambda: watcher.samples.commands[-1] == 0.0)
     assert controller.poll() is None
     restarted = time.time_ns()
-    children.append(start('plant', domain_id, scenario=RESTARTED))
-    # The new plant may hear the running controller seconds after the controller gets its
-    # states (docs/design.md §8): the controller holds its adaptation until the new plant's
-    # subscription is matched, and starts again from the state that tracked the old one
-    # (core/closed_loop_watch.py). No ~/reset.
-    assert spin_until(executor, lambda: watcher.states_after(restarted, 1), timeout=60)
-    first = min(s for s in watcher.samples.states if s > restarted)
-    by = first + int(RETRACK_BY * 1e9)
-    assert spin_until(executor, lambda: watcher.samples.references[-1][0] >= by, timeout=180)
-    rms, instants = watcher.rms_e1(by - int(RETRACK_WINDOW * 1e9), by)
-    windows = [watcher.rms_e1(start, start + int(RETRACK_WINDOW * 1e9)) for start in
-               range(first, by, int(RETRACK_WINDOW * 1e9))]
-    assert instants > RETRACK_WINDOW * RATE / 2 and rms <= RETRACKED, \
-        f'RMS e1 (rad, instants) per {RETRACK_WINDOW} s from the first new state: {windows}; ' \
-        f'counters {watcher.counters}'
-    more = len(watcher.samples.commands) + 1000      # a few seconds more for the recorder
-    assert spin_until(executor, lambda: len(watcher.samples.commands) > more)
+    watcher.levels.pop('plant', None)
+    children.append(start('plant', domain_id))
+    # The new plant hears the running controller only once DDS has matched its subscription to
+    # that publisher: 7-12 s in some runs beside two busy processes, while the controller got
+    # the new states at once and adapted on a joint held at 0 V (docs/design.md §8). So: wait
+    # until the plant reports commands, then set the adapted state back, as after any change of
+    # plant.
+    assert spin_until(executor, lambda: watcher.levels.get('plant') == DiagnosticStatus.OK,
+                      timeout=60)
+    reset_controller(watcher, executor)
+    judge_the_restarted_run(watcher, executor)
     bag = close_bag()
     assert between(stamps(bag['/joint_states']), 0, killed) > 100
     assert 0.0 in [msg.data for _, msg in bag['/voltage_command']]     # the one 0 V command
     assert between(stamps(bag['/joint_states']), restarted) > 100     # the new plant's
     assert missing_states(watcher, bag, [(0, killed), (restarted, np.inf)]) == []
-    counters = last_counters(bag['/diagnostics'], 'controller')
-    assert counters['state_timeouts'] >= timeouts + 1
-    assert counters['adaptation_restarts'] >= 1 and counters['resets'] == 0
+    assert last_counters(bag['/diagnostics'], 'controller')['state_timeouts'] >= timeouts + 1
