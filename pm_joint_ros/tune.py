@@ -51,7 +51,8 @@ import yaml
 from .core.parameters import ParameterError, Value
 from .core.scenarios import read_parameter_file
 from .core.study_runs import controller_values
-from .core.sweep_runs import RunOf, Row, chunk_size, dask_client, rows_of, summarize
+from .core.sweep_runs import (RunOf, Row, chunk_size, chunks, dask_client, rows_of,
+                              summarize)
 from .core.tuning import TuneSettings, failure_bound, load_tune_file
 from .core.uncertainty import BAR_METRICS
 
@@ -101,7 +102,7 @@ class Scorer:
         workers = 1 if self.client is None else \
             max(1, sum(self.client.nthreads().values()))
         size = chunk_size(runs[0][0], len(runs), workers)
-        parts = [list(runs[k:k + size]) for k in range(0, len(runs), size)]
+        parts = chunks(runs, size)
         if self.client is None:
             return [r for part in parts for r in rows_of(part)]
         futures = self.client.map(rows_of, parts, pure=False)

@@ -27,7 +27,8 @@ import contextlib
 import logging
 import math
 import os
-from typing import Any, Callable, Dict, Hashable, Iterator, List, Optional, Sequence, Tuple
+from typing import (Any, Callable, Dict, Hashable, Iterator, List, Optional, Sequence, Tuple,
+                    TypeVar)
 
 import numpy as np
 
@@ -40,6 +41,7 @@ from .uncertainty import BAR_METRICS, UncertaintySet
 
 Row = Dict[str, object]
 RunOf = Tuple[UncertaintySet, int]     # a run: its set and its id in the set
+T = TypeVar('T')
 SWEEP_KEYS = ('run', 'sweep_seed', 'draw')
 # a batch's traces (BATCH_KEYS, one float per run and step) may take this much memory: it caps
 # the default chunk, a worker's share of the runs (a worker holds one batch at a time)
@@ -123,8 +125,8 @@ def chunk_size(uset: UncertaintySet, runs: int, workers: int = 1) -> int:
     return max(1, min(share, BATCH_BYTES // run_bytes(uset)))
 
 
-def chunks(run_ids: Sequence[int], size: int) -> List[List[int]]:
-    """``run_ids`` in consecutive chunks of at most ``size``."""
+def chunks(run_ids: Sequence[T], size: int) -> List[List[T]]:
+    """``run_ids`` (or any runs) in consecutive chunks of at most ``size``."""
     return [list(run_ids[k:k + size]) for k in range(0, len(run_ids), size)]
 
 
