@@ -13,8 +13,9 @@
 # limitations under the License.
 
 """Helpers every part of the suite shares, without ROS: the scenario files and offline runs."""
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -33,12 +34,21 @@ def scenario(name: str) -> Scenario:
     return load_scenario(CONFIG / f'{name}.yaml')
 
 
-def run_cache(scenarios: dict, duration: float) -> Callable:
+def run_cache(scenarios: dict, duration: float,
+              side_by_side: Sequence[Tuple[str, str]] = ()) -> Callable:
     """``get(name, controller='adaptive_nn:default', rate=None)``: an offline run, cached.
 
-    Each run of ``duration`` s is computed once.
+    Each run of ``duration`` s is computed once. The runs ``side_by_side`` ((name, controller)
+    pairs) are computed at once, each in a process of its own, so that long runs use every core.
     """
     cache = {}
+    if side_by_side:
+        with ProcessPoolExecutor(max_workers=len(side_by_side)) as pool:
+            results = pool.map(run, [scenarios[name] for name, _ in side_by_side],
+                               [controller for _, controller in side_by_side],
+                               [duration] * len(side_by_side))
+            cache.update({(name, controller, None): result
+                          for (name, controller), result in zip(side_by_side, results)})
 
     def get(name: str, controller: str = 'adaptive_nn:default', rate: Optional[float] = None):
         key = (name, controller, rate)

@@ -25,6 +25,12 @@ from scenario_runs import rms_between, run_cache
 pytestmark = pytest.mark.slow
 
 LONG = 200.0
+VALVE_BARS = [('case1_valve', study.FILE, 3e-4), ('case2_valve', study.FILE, 3e-4),
+              ('physical', 'adaptive_inverse:inverse_valve', 3e-4)]
+ENCODER_SCENARIOS = ['case1_encoder', 'case2_encoder']
+# every run of 200 s the tests below look at, computed side by side
+LONG_RUNS = [(name, controller) for name, controller, _ in VALVE_BARS] + [
+    (name, study.FILE) for name in ENCODER_SCENARIOS + ['physical_encoder']]
 
 
 def tv_between(trace: dict, start: float, end: float) -> float:
@@ -36,12 +42,10 @@ def tv_between(trace: dict, start: float, end: float) -> float:
 
 @pytest.fixture(scope='module')
 def long_runs(scenarios):
-    return run_cache(scenarios, LONG)
+    return run_cache(scenarios, LONG, LONG_RUNS)
 
 
-@pytest.mark.parametrize('name, controller, bar', [
-    ('case1_valve', study.FILE, 3e-4), ('case2_valve', study.FILE, 3e-4),
-    ('physical', 'adaptive_inverse:inverse_valve', 3e-4)])
+@pytest.mark.parametrize('name, controller, bar', VALVE_BARS)
 def test_behind_a_12_V_valve_200_s_stay_smooth_and_within_3e_4_rad(
         long_runs, name, controller, bar):
     result = long_runs(name, controller)
@@ -50,7 +54,7 @@ def test_behind_a_12_V_valve_200_s_stay_smooth_and_within_3e_4_rad(
     assert result.metrics['rms_e1_ss'] <= bar
 
 
-@pytest.mark.parametrize('name', ['case1_encoder', 'case2_encoder'])
+@pytest.mark.parametrize('name', ENCODER_SCENARIOS)
 def test_on_the_encoder_200_s_stay_stable_and_smooth(long_runs, name):
     result = long_runs(name, study.FILE)
     assert not result.metrics['diverged']

@@ -18,7 +18,7 @@ import pytest
 
 from pm_joint_ros.core.metrics import METRIC_KEYS
 
-from scenario_runs import rms_between, run_cache
+from scenario_runs import run_cache
 
 DEADZONE_SCENARIOS = ['case1_deadzone', 'case2_deadzone']
 
@@ -69,35 +69,3 @@ def test_oracle_inverse_with_dead_zone_matches_no_dead_zone(results):
     oracle = results('case1_deadzone', 'oracle_inverse:default').metrics['rms_e1_ss']
     assert oracle == pytest.approx(results('case1_no_deadzone', 'nn_no_compensator:default')
                                    .metrics['rms_e1_ss'], rel=1e-3)
-
-
-@pytest.fixture(scope='module')
-def long_runs(scenarios):
-    """600 s runs of the default controller."""
-    return run_cache(scenarios, 600.0)
-
-
-# Largest values seen over 600 s (case 1 and 2, with and without dead-zone): ||V_a|| 0.33,
-# ||V_b|| 0.45, ||W_b|| 1.02, zeta 1.57. The bound asserted is twice that.
-BOUNDS = {'norm_Va': 0.7, 'norm_Vb': 0.9, 'norm_Wb': 2.1, 'zeta': 3.2}
-
-
-@pytest.mark.parametrize('name', DEADZONE_SCENARIOS)
-def test_over_600_s_every_weight_norm_and_zeta_stay_bounded(long_runs, name):
-    state = long_runs(name).adaptive_state
-    assert state['t'][-1] >= 599.0
-    for key, bound in BOUNDS.items():
-        assert np.max(np.abs(state[key])) <= bound, key
-
-
-@pytest.mark.parametrize('name', DEADZONE_SCENARIOS)
-def test_over_600_s_the_last_100_s_track_within_2x_of_seconds_5_to_100(long_runs, name):
-    result = long_runs(name)
-    assert rms_between(result.trace, 500.0, 600.0) <= 2 * rms_between(result.trace, 5.0, 100.0)
-
-
-@pytest.mark.xfail(strict=True, reason='known: without dead-zone the leakage of (23) lets zeta '
-                   'decay (1.56 -> 0.26 by 600 s) and the last 100 s track 6x worse than 5-100 s')
-def test_over_600_s_without_dead_zone_the_last_100_s_track_within_2x(long_runs):
-    result = long_runs('case1_no_deadzone')
-    assert rms_between(result.trace, 500.0, 600.0) <= 2 * rms_between(result.trace, 5.0, 100.0)

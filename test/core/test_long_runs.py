@@ -31,7 +31,7 @@ SCENARIOS = ('case1_deadzone', 'case2_deadzone', 'case1_no_deadzone')
 
 @pytest.fixture(scope='module')
 def hour_runs(scenarios):
-    return run_cache(scenarios, HOUR)
+    return run_cache(scenarios, HOUR, [(name, 'adaptive_nn:default') for name in SCENARIOS])
 
 
 # Largest values seen over the hour, in all three scenarios: ||V_a|| 0.334, ||V_b|| 0.452,
@@ -59,3 +59,17 @@ def test_over_one_hour_the_last_10_minutes_track_within_2x_of_minutes_1_to_10(ho
     last = rms_between(result.trace, HOUR - 600.0, HOUR)
     first = rms_between(result.trace, 60.0, 600.0)
     assert last <= 2 * first
+
+
+# The hour's first 600 s are the run of 600 s (one deterministic step after the other).
+@pytest.mark.parametrize('name', ['case1_deadzone', 'case2_deadzone'])
+def test_over_600_s_the_last_100_s_track_within_2x_of_seconds_5_to_100(hour_runs, name):
+    result = hour_runs(name)
+    assert rms_between(result.trace, 500.0, 600.0) <= 2 * rms_between(result.trace, 5.0, 100.0)
+
+
+@pytest.mark.xfail(strict=True, reason='known: without dead-zone the leakage of (23) lets zeta '
+                   'decay (1.56 -> 0.26 by 600 s) and the last 100 s track 6x worse than 5-100 s')
+def test_over_600_s_without_dead_zone_the_last_100_s_track_within_2x(hour_runs):
+    result = hour_runs('case1_no_deadzone')
+    assert rms_between(result.trace, 500.0, 600.0) <= 2 * rms_between(result.trace, 5.0, 100.0)

@@ -26,7 +26,7 @@ def test_study_writes_one_row_per_scenario_and_controller(tmp_path, capsys):
 
     The CSV holds a header line and a line per row.
     """
-    assert study.main(['--duration', '0.5', '--out', str(tmp_path)]) == 0
+    assert study.main(['--duration', '0.5', '--out', str(tmp_path), '--no-figures']) == 0
     rows = json.loads((tmp_path / 'study.json').read_text())
     scenarios = [load_scenario(scenario_path(name)) for name in study.SCENARIOS]
     pairs = [(s.name, study.row_name(s, c)) for s in scenarios for c in study.CONTROLLERS]
@@ -34,9 +34,17 @@ def test_study_writes_one_row_per_scenario_and_controller(tmp_path, capsys):
     assert [(r['scenario'], r['controller']) for r in rows] == pairs
     assert set(study.ROW_KEYS) == set(rows[0])
     assert (tmp_path / 'study.csv').read_text().count('\n') == 1 + len(pairs)
+    assert '| case2_deadzone ' in capsys.readouterr().out
+
+
+def test_study_draws_a_figure_per_row_and_the_overlay_of_a_scenario(tmp_path):
+    assert study.main(['--duration', '0.5', '--out', str(tmp_path),
+                       '--scenario', 'case2_deadzone']) == 0
+    figures = sorted(path.name for path in tmp_path.glob('*.png'))
+    assert len(figures) == len(study.CONTROLLERS) + 1
+    assert 'case2_deadzone_e1_overlay.png' in figures
     assert (tmp_path / 'case2_deadzone_adaptive_nn_default.png').stat().st_size > 10_000
     assert (tmp_path / 'case2_deadzone_adaptive_nn.png').stat().st_size > 10_000
-    assert '| case2_deadzone ' in capsys.readouterr().out
 
 
 def test_the_files_own_controller_is_the_row_named_by_its_law_and_presets_say_so(tmp_path):
