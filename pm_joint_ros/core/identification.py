@@ -49,6 +49,7 @@ from threadpoolctl import threadpool_limits
 from .model import MusclePair, advance
 from .parameter_fields import ParameterError, Value, build
 from .parameters import NODE_PARAMETERS, build_plant
+from .recording import Recording
 from .scenarios import Scenario
 from .batch.plant import BatchActuator, batch_plant
 
@@ -74,30 +75,6 @@ COMBINATION_TEXT = {'d1': 'd1 (1/s^2)', 'd2': 'd2 (1/s)', 'gain_lower': 'b0 s_l 
 
 class IdentificationError(ParameterError):
     """Data that cannot determine the model (too short, a command inside the dead-zone)."""
-
-
-@dataclass(frozen=True)
-class Recording:
-    """One recording of a joint: per control instant t_k the command u_k and the angle m_k."""
-
-    name: str
-    t: np.ndarray           # s
-    command: np.ndarray     # V, voltage_command
-    position: np.ndarray    # rad, joint_states as measured
-    velocity_measured: bool = False
-
-    @property
-    def period(self) -> float:
-        return float(np.median(np.diff(self.t)))
-
-    def split(self, validation: float) -> Tuple['Recording', 'Recording']:
-        """The first part to fit and the last ``validation`` fraction held out."""
-        n = int(round(len(self.t) * (1.0 - validation)))
-        head = Recording(self.name, self.t[:n], self.command[:n], self.position[:n],
-                         self.velocity_measured)
-        tail = Recording(self.name, self.t[n:], self.command[n:], self.position[n:],
-                         self.velocity_measured)
-        return head, tail
 
 
 @dataclass(frozen=True)

@@ -39,7 +39,7 @@ from rosbags.typesys import Stores, get_typestore
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from ..core.identification import Recording
+from ..core.recording import Recording
 from .interface import (CLOCK, JOINT_NAME, JOINT_STATES, VOLTAGE_COMMAND, nanoseconds_of,
                         read_joint)
 from .run_topics import RunCollector

@@ -203,6 +203,20 @@ def test_a_command_module_loads_no_rclpy_before_its_main_takes_the_signals(comma
     assert done.stdout.strip() == '[]'
 
 
+@pytest.mark.parametrize('module', ['sil', 'ros.sil_run', 'ros.plant', 'ros.controller',
+                                    'ros.recorder', 'ros.bag'])
+def test_a_run_and_its_nodes_import_no_scipy(module):
+    """SciPy is the fit's (identify), not a run's.
+
+    Its imports took 7 to 15 s on a busy machine: a ``sil`` signalled at its start imported
+    them before it could end (a bag of 0 messages, then 9 to 20 s to status 130).
+    """
+    code = f'import sys, pm_joint_ros.{module}; print("scipy" in sys.modules)'
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          check=True)
+    assert done.stdout.strip() == 'False'
+
+
 @pytest.mark.parametrize('delay', [0.0, 0.3, 0.8])
 def test_the_sil_console_script_ends_with_130_on_a_sigint_during_its_imports(
         delay, domain_id, tmp_path):
