@@ -31,7 +31,8 @@ Runs and their numbers
     (``batch.simulation.simulate_batch``, ``batch.plant``: B plants, actuators and sensors).
     ``metrics``, ``run_samples``: what a run scored. ``study_runs``: the study's controllers and
     rows. ``uncertainty``, ``sweep_runs``: sweep files, their draws, their runs on a backend.
-    ``identification``: a joint's plant, dead-zone and sensor fitted to its recordings.
+    ``recording``: a joint's commands and measured angles. ``identification``: its plant,
+    dead-zone and sensor fitted to its recordings.
 Parameters and files
     ``parameter_fields``: a parameter declared once as a dataclass field. ``parameters``: each
     node's parameters and the builders of the core's objects. ``scenarios``: scenario files.
