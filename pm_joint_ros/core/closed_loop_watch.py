@@ -69,6 +69,10 @@ class ClosedLoopSettings:
                                   'adaptation: tracked (the adaptive state at the end of the '
                                   'last 1 s that tracked; the initial weights if none did) or '
                                   'initial', choices=tuple(x.value for x in RestartFrom))
+    restart_rejoin: float = parameter(1.0, 'Time constant with which the reference, on a new '
+                                      "stream, starts at the joint's state and returns to "
+                                      'theta_d (critically damped); 0 means none (the reference '
+                                      'as the clock has it)', unit='s', low=0.0, high=1e3)
     tracked_error: float = parameter(0.01, 'RMS of e1 over 1 s of adapting below which the '
                                      'adaptive state counts as tracking (restart_from tracked)',
                                      unit='rad', low=0.0, high=1e3)

@@ -96,6 +96,54 @@ class MinimumJerkStep:
         return ReferenceSample(self.start + span * s, span * ds, span * dds)
 
 
+REJOIN_SPAN = 40.0   # time constants after which a rejoined reference is its base again
+
+
+class RejoinedReference:
+    """``base`` joined from a state off it: theta_d(t) + o(t - start), o decaying to 0.
+
+    docs/actuator_sensor.md §10. A new plant starts where it starts, the reference where the
+    controller's clock has it: the first error can be the reference's whole swing, and the law
+    answers it with its command limit. ``o(s) = (a + b s) exp(-s / tau)`` is critically damped,
+    ``a`` the angle's offset at ``start`` and ``o'(0)`` the velocity's, so the joined reference
+    begins at the state and reaches ``base`` smoothly; its added acceleration is at most
+    ``|o''(0)| = |2 o'(0) + a / tau| / tau``. From ``REJOIN_SPAN`` tau on it is ``base`` exactly.
+    """
+
+    def __init__(self, base: Reference, start: float, position: float, velocity: float,
+                 time_constant: float) -> None:
+        self.base = base
+        self.start = start
+        self.tau = time_constant
+        at = base.sample(start)
+        self.a = position - at.position
+        self.b = velocity - at.velocity + self.a / time_constant
+
+    def sample(self, t: float) -> ReferenceSample:
+        ref = self.base.sample(t)
+        s = t - self.start
+        if not 0.0 <= s < REJOIN_SPAN * self.tau:
+            return ref
+        decay, offset = math.exp(-s / self.tau), self.a + self.b * s
+        return ReferenceSample(ref.position + offset * decay,
+                               ref.velocity + (self.b - offset / self.tau) * decay,
+                               ref.acceleration + (offset / self.tau - 2.0 * self.b)
+                               / self.tau * decay)
+
+
+def rejoined(reference: Reference, start: float, position: float, velocity: float,
+             time_constant: float) -> Reference:
+    """``reference`` joined from the state (position, velocity) at ``start`` (tau 0: as it is).
+
+    A reference joined before is joined again from its base.
+    """
+    if time_constant <= 0.0:
+        return reference
+    if isinstance(reference, RejoinedReference):
+        reference = reference.base
+    return RejoinedReference(reference, start, position, velocity, time_constant)
+
+
 @dataclass(frozen=True)
 class ReferenceParameters:
     """Which reference the controller follows, and its settings (the controller's parameters)."""

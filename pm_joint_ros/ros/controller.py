@@ -28,8 +28,9 @@ it (``core/trajectory.py``); a refused one leaves it as it is.
 The law adapts only on a closed loop (``core/closed_loop_watch.py``): it commands but learns
 nothing while no subscription is matched on ``voltage_command`` or a restarted plant does not
 subscribe yet, and a ``joint_states`` stream that comes back after a gap or from a restarted plant
-starts the adaptation again (``restart_from``), with one log line and the counters
-``adaptation_restarts`` and ``adaptation_holds``.
+starts the adaptation again (``restart_from``) and the reference from the joint's state
+(``restart_rejoin``), with one log line and the counters ``adaptation_restarts`` and
+``adaptation_holds``.
 
 The control law is evaluated at the state's own stamp (relative to the first state served), so
 the reference and the error refer to the instant the state was sampled. In wall-clock time the
@@ -59,7 +60,7 @@ from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS,
                                build_closed_loop_watch, build_controller,
                                build_controller_options, build_estimating_controller,
                                build_gains, build_reference)
-from ..core.reference import ReferenceSample
+from ..core.reference import ReferenceSample, rejoined
 from ..core.safeguard import SafeguardedController
 from ..core.simulation import period_ns
 from ..core.trajectory import TrajectoryError, TrajectoryReference
@@ -98,6 +99,9 @@ class ControllerNode(Node):
         self.restart_from = RestartFrom(self.watch.settings.restart_from)
         self.tracked: Optional[LawSnapshot] = None   # the adaptive state when it last tracked
         self.adapting = True     # the latest verdict: whether the law adapts on the next serve
+        # a new stream: the next serve joins the reference from the joint's state (a new plant
+        # starts where it starts, not where the reference has gone meanwhile)
+        self.rejoin = False
         self.latest: Optional[StampedState] = None
         self.latest_received: Optional[Time] = None   # node-clock time of the latest valid state
         self.served_ns = -1            # stamp of the last state the law was run on
@@ -245,12 +249,13 @@ class ControllerNode(Node):
             start = 'the last state that tracked'
         self.served_ns = -1
         self.last_published = None
+        self.rejoin = True
         self.counters['adaptation_restarts'] += 1
         what = 'a restarted plant' if verdict.new_writer else 'a gap'
         self.get_logger().warning(
             f'joint_states comes back after {what} (stamp {stamp_ns / 1e9:.3f} s): the '
-            f"adaptation starts again from {start} ({self.counters['adaptation_restarts']} so "
-            'far)', throttle_duration_sec=WARN_EVERY)
+            f'adaptation starts again from {start}, the reference from the joint '
+            f"({self.counters['adaptation_restarts']} so far)", throttle_duration_sec=WARN_EVERY)
 
     def on_tick(self) -> None:
         """Wall-clock time: a command on every tick.
@@ -292,6 +297,10 @@ class ControllerNode(Node):
             self.start_ns = 0 if self.sim_time else stamp_ns
         self.served_ns = stamp_ns
         t = (stamp_ns - self.start_ns) / 1e9
+        if self.rejoin:       # a restarted plant is at rest (0) when no velocity is measured
+            self.rejoin = False
+            self.reference = rejoined(self.reference, t, y1, 0.0 if y2 is None else y2,
+                                      self.watch.settings.restart_rejoin)
         ref = self.reference.sample(t)
         resets = self.safeguard.numeric_resets
         self.adaptive.held = not self.adapting

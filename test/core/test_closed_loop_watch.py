@@ -19,7 +19,12 @@ import pytest
 
 from pm_joint_ros.core.closed_loop_watch import ClosedLoopSettings, ClosedLoopWatch
 from pm_joint_ros.core.control_law import PRESETS, ControlLaw, Law
-from pm_joint_ros.core.reference import ReferenceSample
+from pm_joint_ros.core.model import advance
+from pm_joint_ros.core.parameters import (build_controller, build_estimating_controller,
+                                          build_plant, build_reference)
+from pm_joint_ros.core.reference import ReferenceSample, Sine, rejoined
+from pm_joint_ros.core.safeguard import SafeguardedController
+from pm_joint_ros.core.scenarios import config_dir, load_scenario
 
 MS = 1_000_000   # ns
 REF = ReferenceSample(0.3, 0.1, -0.4)
@@ -136,3 +141,73 @@ def test_a_held_state_breaks_the_tracking_block():
     watch = ClosedLoopWatch()
     ends = [watch.tracked(k * MS, 1e-3, k != 500) for k in range(1502)]
     assert not any(ends[:1501]) and ends[1501]     # the block started again at 501 ms
+
+
+def test_a_rejoined_reference_starts_at_the_state_and_is_its_base_from_40_time_constants():
+    base = Sine(1.0, 1.0, 0.0, 0.0)
+    joined = rejoined(base, 3.0, 1.0, 0.0, 0.5)
+    start = joined.sample(3.0)
+    assert (start.position, start.velocity) == pytest.approx((1.0, 0.0), abs=1e-12)
+    assert joined.sample(2.0) == base.sample(2.0)           # before its start: the base
+    assert joined.sample(3.0 + 40 * 0.5) == base.sample(3.0 + 40 * 0.5)
+    h = 1e-6           # the derivatives are those of the position
+    for t in (3.1, 3.7, 5.0):
+        before, at, after = (joined.sample(t + d) for d in (-h, 0.0, h))
+        assert at.velocity == pytest.approx((after.position - before.position) / (2 * h),
+                                            abs=1e-6)
+        assert at.acceleration == pytest.approx((after.velocity - before.velocity) / (2 * h),
+                                                abs=1e-6)
+    assert rejoined(joined, 9.0, 0.0, 0.0, 0.5).base is base     # joined again from its base
+    assert rejoined(base, 3.0, 1.0, 0.0, 0.0) is base             # time constant 0: none
+
+
+RATE = 500.0
+
+
+def restarted_case1_valve(rejoin: float, gap: float = 3.0, stall: float = 1.0):
+    """RMS of e1 in 5-10 s after a restart of case1_valve's plant, as the node does it.
+
+    The plant runs 12 s and is gone for ``gap`` s; the new one starts at its initial state. The
+    controller restores the state that last tracked and joins the reference (``rejoin``) from the
+    new plant's first state; 0.3 s later the loop stalls for ``stall`` s (no state, no command):
+    the plant holds the last command 0.5 s (its command_timeout), then has 0 V.
+    """
+    scenario = load_scenario(config_dir() / 'case1_valve.yaml')
+    plant_values, controller_values = dict(scenario.plant), dict(scenario.controller)
+    setup = build_plant(plant_values)
+    law = SafeguardedController(build_controller(controller_values))
+    controller = build_estimating_controller(controller_values, law)
+    reference = build_reference(controller_values)
+    watch = ClosedLoopWatch()
+    dt, steps = 1.0 / RATE, int(round(12.0 * RATE))
+    state, tracked, u, e1 = setup.initial_state, None, 0.0, []
+    for k in range(steps + int(round(10.0 * RATE))):
+        if k == steps:                                  # the new plant's first state
+            t0 = k * dt + gap
+            state, u = setup.initial_state, 0.0
+            controller.reset()
+            law.adaptive.restore(tracked)
+            reference = rejoined(reference, t0, state[0], state[1], rejoin)
+        t = k * dt + (gap if k >= steps else 0.0)
+        since = t - t0 if k >= steps else -1.0
+        if not 0.3 <= since < 0.3 + stall:
+            out = controller.step(state[0], state[1], reference.sample(t), dt)
+            if watch.tracked(int(t * 1e9), out.e1, True):
+                tracked = law.adaptive.snapshot()
+            u = out.u
+        elif since >= 0.8:
+            u = 0.0
+        if since >= 5.0:
+            e1.append(state[0] - reference.sample(t).position)
+        state = advance(setup.plant, state, setup.actuator.output(u),
+                        t if since < 0.0 else since, dt, setup.integration_step)
+        if abs(state[0]) > 1e3:
+            return np.inf
+    return float(np.sqrt(np.mean(np.square(e1))))
+
+
+@pytest.mark.slow
+def test_a_restarted_case1_valve_plant_stalled_1_s_is_tracked_again_only_from_a_rejoin():
+    assert restarted_case1_valve(rejoin=1.0) < 2e-3       # 4.7e-5 rad
+    assert restarted_case1_valve(rejoin=0.0) > 1.0        # 298 rad: the valve cannot bring
+    #                                                       the stall's throw back
