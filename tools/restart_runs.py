@@ -14,7 +14,8 @@
 
 """The plant SIGKILLed and started again under a running controller, no ``~/reset``: N runs.
 
-    .venv/bin/python tools/restart_runs.py [--runs 20] [--domain 110] [--out DIR]
+    .venv/bin/python tools/restart_runs.py [--runs 20] [--domain 110] [--no-kill]
+        [--plant NAME:=VALUE ...] [--out DIR]
 
 docs/actuator_sensor.md §10. Per run, in a ROS domain of its own: a recorder, the plant and the
 controller of ``config/case1_valve.yaml`` at 500 Hz (``state_timeout`` 0.3 s), each its own
@@ -24,8 +25,9 @@ fall behind): e1 at each instant that has both the state and the controller's re
 per run: RMS of e1 in the 5 s before the kill and per 5 s from the new plant's first state, how
 long the new plant ran before the first command it applied (its first ``actuator_output``), the
 states more than 0.1 s apart after the restart (stalls), the controller's counters; pass: RMS
-of e1 within 2e-3 rad over 25-30 s after the new plant's first state. Then the count that
-passed and the load average. Logs and bags stay in ``--out``.
+of e1 within 2e-3 rad over 25-30 s after the new plant's first state; ran away: a window from 5 s
+on beyond 1 rad. Then the counts and the load average. Logs and bags stay in ``--out``.
+``--no-kill``: the control, the same runs without the kill, judged from 1 s after its instant.
 """
 import argparse
 import os
@@ -35,6 +37,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Sequence, Tuple
 
 import numpy as np
 
@@ -44,6 +47,7 @@ RATE = 500.0           # Hz: control and state publish rate, as the SIL tests
 WINDOW = 5.0           # s per RMS window
 BY = 30.0              # s after the new plant's first state: the last window ends here
 RETRACKED = 2e-3       # rad: RMS of e1 over the last window that passes
+RAN_AWAY = 1.0         # rad: RMS of e1 over a window beyond which the run ran away
 STALL = 0.1            # s between two states that counts as a stall
 
 
@@ -105,30 +109,35 @@ def rms_e1(states, reference, start: int, end: int):
     return (float(np.sqrt(np.mean(e1 ** 2))) if e1.size else float('nan')), e1.size
 
 
-def one_run(index: int, domain: int, out: Path, before: float, after: float) -> bool:
+def one_run(index: int, domain: int, out: Path, before: float, after: float,
+            kill: bool = True, plant_params: Sequence[str] = ()) -> Tuple[bool, bool]:
+    """One run, its line printed; whether it passed, whether it ran away."""
     folder = out / f'run_{index:02d}'
     folder.mkdir(parents=True)
     load = os.getloadavg()[0]
     recorder = start('record', domain, folder / 'recorder.log', f"output:={folder / 'bag'}")
     time.sleep(2.0)
-    plant = start('plant', domain, folder / 'plant.log')
+    plant = start('plant', domain, folder / 'plant.log', *plant_params)
     controller = start('controller', domain, folder / 'controller.log', 'state_timeout:=0.3')
     time.sleep(before)
-    os.killpg(plant.pid, signal.SIGKILL)
-    plant.wait()
+    if kill:
+        os.killpg(plant.pid, signal.SIGKILL)
+        plant.wait()
     killed = time.time_ns()
     time.sleep(1.0)
-    plant = start('plant', domain, folder / 'plant_restarted.log')
+    if kill:
+        plant = start('plant', domain, folder / 'plant_restarted.log', *plant_params)
     time.sleep(after)
     for child in (controller, plant, recorder):
         stop(child)
     load = max(load, os.getloadavg()[0])
     states, reference, outputs, counters = read_bag(folder / 'bag')
-    new = [(received, stamp) for received, stamp, _ in states if stamp > killed]
+    new = [(received, stamp) for received, stamp, _ in states
+           if stamp > killed + (0 if kill else int(1e9))]
     if not new:
         print(f'run {index:2d}: no state of the new plant in the bag; load {load:.1f}',
               flush=True)
-        return False
+        return False, False
     first_received, first = min(new, key=lambda x: x[1])
     width = int(WINDOW * 1e9)
     windows = [rms_e1(states, reference, s, s + width)
@@ -139,7 +148,9 @@ def one_run(index: int, domain: int, out: Path, before: float, after: float) -> 
     stalls = gaps[gaps > STALL]
     rms, instants = windows[-1]
     passed = instants > WINDOW * RATE / 2 and rms <= RETRACKED
-    print(f"run {index:2d}: {'pass' if passed else 'FAIL'}; e1 RMS (rad) 5 s before the kill "
+    ran_away = not all(r <= RAN_AWAY for r, _ in windows[1:])
+    verdict = ('pass' if passed else 'FAIL') + ('; RAN AWAY' if ran_away else '')
+    print(f'run {index:2d}: {verdict}; e1 RMS (rad) 5 s before the kill '
           f'{rms_e1(states, reference, killed - width, killed)[0]:.3g}, per 5 s from the new '
           f"plant's first state {', '.join(f'{r:.3g} ({n})' for r, n in windows)}; first "
           f'command applied {deaf:.3f} s after its first state; {stalls.size} stalls > '
@@ -147,7 +158,7 @@ def one_run(index: int, domain: int, out: Path, before: float, after: float) -> 
           f"restarts {counters.get('adaptation_restarts')} holds "
           f"{counters.get('adaptation_holds')} state_timeouts {counters.get('state_timeouts')}"
           f"; load average up to {load:.1f}", flush=True)
-    return passed
+    return passed, ran_away
 
 
 def main() -> int:
@@ -159,15 +170,22 @@ def main() -> int:
                         help='s from the start to the kill')
     parser.add_argument('--after', type=float, default=BY + 4.0,
                         help='s the run goes on after the plant is started again')
+    parser.add_argument('--no-kill', action='store_true', help='the control: the plant runs '
+                        'on, judged from 1 s after the instant of the kill')
+    parser.add_argument('--plant', nargs='*', default=[], metavar='NAME:=VALUE',
+                        help="the plant's parameters beside the file's, e.g. "
+                        'command_timeout:=0.05')
     parser.add_argument('--out', type=Path, default=None, help='logs and bags (default: a '
                         'new temporary folder)')
     args = parser.parse_args()
     out = args.out or Path(tempfile.mkdtemp(prefix='restart_runs_'))
     print(f'{args.runs} runs, logs and bags in {out}', flush=True)
-    passed = sum(one_run(i, args.domain + i, out, args.before, args.after)
-                 for i in range(args.runs))
+    results = [one_run(i, args.domain + i, out, args.before, args.after, not args.no_kill,
+                       args.plant) for i in range(args.runs)]
+    passed, ran_away = (sum(r[k] for r in results) for k in (0, 1))
     print(f'{passed} of {args.runs} passed (RMS e1 <= {RETRACKED:g} rad over {BY - WINDOW:g}-'
-          f'{BY:g} s after the first new state); load average now '
+          f'{BY:g} s after the first new state), {ran_away} ran away (a 5 s window from 5 s '
+          f'on beyond {RAN_AWAY:g} rad); load average now '
           f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}")
     return 0 if passed == args.runs else 1
 
