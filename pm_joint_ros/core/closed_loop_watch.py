@@ -26,7 +26,9 @@ yet) the error is the drift of a joint held at 0 V, and learning from it winds t
 * a stream that comes back after a gap or from a restarted plant (its stamps jump back, or
   forward by more than ``restart_gap``: a plant process takes longer than that to start again)
   starts the adaptation again: from the last state that tracked (``restart_from: tracked``) or
-  from the initial weights (``initial``).
+  from the initial weights (``initial``), and the reference from the joint's state
+  (``restart_rejoin``, reference.py's ``RejoinedReference``: a new plant starts where it starts,
+  up to the reference's whole swing off it, and the law answered that at its command limit).
 
 A new writer: a writer of ``joint_states`` is known that was not before (the node asks the ROS
 graph, only at the first state and at a new stream; a killed plant's writer stays in the graph
@@ -69,6 +71,10 @@ class ClosedLoopSettings:
                                   'adaptation: tracked (the adaptive state at the end of the '
                                   'last 1 s that tracked; the initial weights if none did) or '
                                   'initial', choices=tuple(x.value for x in RestartFrom))
+    restart_rejoin: float = parameter(1.0, 'Time constant with which the reference, on a new '
+                                      "stream, starts at the joint's state and returns to "
+                                      'theta_d (critically damped); 0 means none (the reference '
+                                      'as the clock has it)', unit='s', low=0.0, high=1e3)
     tracked_error: float = parameter(0.01, 'RMS of e1 over 1 s of adapting below which the '
                                      'adaptive state counts as tracking (restart_from tracked)',
                                      unit='rad', low=0.0, high=1e3)
