@@ -206,7 +206,6 @@ def restarted_case1_valve(rejoin: float, gap: float = 3.0, stall: float = 1.0):
     return float(np.sqrt(np.mean(np.square(e1))))
 
 
-@pytest.mark.slow
 def test_a_restarted_case1_valve_plant_stalled_1_s_is_tracked_again_only_from_a_rejoin():
     assert restarted_case1_valve(rejoin=1.0) < 2e-3       # 4.7e-5 rad
     assert restarted_case1_valve(rejoin=0.0) > 1.0        # 298 rad: the valve cannot bring
