@@ -59,6 +59,9 @@ SMOOTHING_SECONDS = 0.05     # Savitzky-Golay window of the equation-error fit's
 MAX_DELAY = 5                # control periods tried
 LEVER_ARM_STARTS = (1.0, 0.7, 1.3)   # times the nominal R: the physical fit's starts
 DELAY_FLOOR_RATIO = 2.0      # a delay whose fit is within this of the floor needs no other
+PROBE_EVALUATIONS = 12       # evaluations of a (delay, start) candidate before the best is solved
+DELAY_PROBE_RATIO = 5.0      # a probe within this of the floor is at the delay
+MAX_EVALUATIONS = 60         # of a whole fit
 SWEEP_COUNT = 100            # draws of the identified uncertainty set
 MIN_SECONDS = 2.0            # a recording's fitted part must hold at least this
 MIN_CROSSINGS = 2            # times the command must leave the dead-zone's guess on each side
@@ -325,7 +328,8 @@ class Problem:
                     jac[defects + r, columns[j]] = -scale[r] * d_end[j, r]
         return jac
 
-    def solve(self, z0: np.ndarray):
+    def solve(self, z0: np.ndarray, evaluations: int = MAX_EVALUATIONS):
+        """``least_squares`` from z0 for at most ``evaluations`` residual evaluations."""
         low, high = self.structure.bounds()
         n = z0.size - self.free
         bounds = (np.concatenate([low[:self.free], np.full(n, -np.inf)]),
@@ -333,8 +337,13 @@ class Problem:
         z0 = np.clip(z0, bounds[0], bounds[1])
         with threadpool_limits(1):   # the SVD of J is small: BLAS threads only contend for cores
             return least_squares(self.residuals, z0, jac=self.jacobian, bounds=bounds,
-                                 x_scale='jac', method='trf', max_nfev=60, xtol=1e-10,
+                                 x_scale='jac', method='trf', max_nfev=evaluations, xtol=1e-10,
                                  ftol=1e-10)
+
+    def position_residual(self, solution) -> float:
+        """The rms angle error (rad) of a solution, the defects left out."""
+        count, span = self.segments.command.shape
+        return float(np.sqrt(np.mean((solution.fun[:count * span] * self.floor) ** 2)))
 
 
 def resolution_of(positions: np.ndarray) -> float:
@@ -496,27 +505,48 @@ def floor_of(resolution: float, positions: np.ndarray) -> float:
         1e-6 * max(float(np.ptp(positions)), 1.0)
 
 
-def _fit_delay(structure: Structure, recordings: Sequence[Recording], delay: int,
-               guess: np.ndarray, floor: float, length: int, enough: float):
-    """The output-error fit at one delay from each start in turn, until one leaves ``enough``.
+def _search(structure: Structure, recordings: Sequence[Recording],
+            guesses: Dict[int, Tuple[np.ndarray, float]], first: int, floor: float,
+            length: int, enough: float) -> Tuple[object, Problem, Dict[int, float]]:
+    """The output-error fit over the delays next to ``first`` and the starts, cheapest first.
 
-    The physical pair's lever arm starts at the nominal, then at LEVER_ARM_STARTS times it: from
-    above the true one the fit can stop in a minimum of the curvature (18.8 floors on a joint of
-    the validation, 1.0 from below).
+    Each candidate (a delay, a start) runs PROBE_EVALUATIONS evaluations. The first start at
+    each delay in turn until one comes within DELAY_PROBE_RATIO floors (the equation-error
+    delay is one period off on some joints: 7.5 to 10 floors there, 1.0 at the true one); then,
+    unless within ``enough``, the other starts at the best delay (the physical lever arm can
+    stop in a minimum of the curvature: 3.2 floors from the nominal R on a joint, 1.0 from
+    1.3 R). The best candidate is then solved to the end.
     """
-    smooth = [smoothed(rec, delay)[:2] for rec in recordings]
-    segments = cut(recordings, delay, length, smooth)
-    problem = Problem(structure, segments, floor, None)
-    count, span = segments.command.shape
-    best = None
-    for theta0 in structure.starts(guess):
-        solution = problem.solve(np.concatenate([theta0, segments.start.ravel()]))
-        residual = float(np.sqrt(np.mean((solution.fun[:count * span] * floor) ** 2)))
-        if best is None or residual < best[2]:
-            best = (solution, problem, residual)
-        if residual <= enough:
+    delays = [d for d in (first, first - 1, first + 1) if 0 <= d <= MAX_DELAY]
+    problems: Dict[int, Problem] = {}
+    probes: List[Tuple[float, int, object]] = []
+
+    def probe(delay: int, theta0: np.ndarray) -> float:
+        if delay not in problems:
+            smooth = [smoothed(rec, delay)[:2] for rec in recordings]
+            problems[delay] = Problem(structure, cut(recordings, delay, length, smooth), floor,
+                                      None)
+        problem = problems[delay]
+        solution = problem.solve(np.concatenate([theta0, problem.segments.start.ravel()]),
+                                 PROBE_EVALUATIONS)
+        probes.append((problem.position_residual(solution), delay, solution))
+        return probes[-1][0]
+
+    for delay in delays:
+        if probe(delay, structure.starts(guesses[delay][0])[0]) <= DELAY_PROBE_RATIO * floor:
             break
-    return best
+    best, delay, _ = min(probes, key=lambda p: p[0])
+    for theta0 in structure.starts(guesses[delay][0])[1:]:
+        if best <= enough:
+            break
+        best = min(best, probe(delay, theta0))
+    _, delay, solution = min(probes, key=lambda p: p[0])
+    problem = problems[delay]
+    if solution.status == 0:                 # stopped by PROBE_EVALUATIONS: go on from there
+        solution = problem.solve(solution.x)
+    costs = {d: min(r for r, e, _ in probes if e == d) for d in problems}
+    costs[delay] = problem.position_residual(solution)
+    return solution, problem, costs
 
 
 def identify(structure: Structure, recordings: Sequence[Recording]) -> Fit:
@@ -536,17 +566,11 @@ def identify(structure: Structure, recordings: Sequence[Recording]) -> Fit:
     guesses = equation_error(recordings, frequency)
     first = min(guesses, key=lambda d: guesses[d][1])
     check_excitation(recordings, guesses[first][0])
-    results: Dict[int, tuple] = {}
-    for delay in (first, first - 1, first + 1):       # the next only if the floor is not met
-        if 0 <= delay <= MAX_DELAY:
-            enough = DELAY_FLOOR_RATIO * floor * (resolution > 0)
-            results[delay] = _fit_delay(structure, recordings, delay, guesses[delay][0], floor,
-                                        length, enough)
-            if results[delay][2] <= enough:
-                break
-    costs = {d: r[2] for d, r in results.items()}
-    delay = min(costs, key=costs.get)
-    solution, problem, residual = results[delay]
+    enough = DELAY_FLOOR_RATIO * floor * (resolution > 0)
+    solution, problem, costs = _search(structure, recordings, guesses, first, floor, length,
+                                       enough)
+    delay = problem.segments.delay
+    residual = costs[delay]
     theta, states = problem.split(solution.x)
     jac = solution.jac
     dof = max(jac.shape[0] - jac.shape[1], 1)
