@@ -666,11 +666,12 @@ def scenario_document(fit: Fit, nominal: Scenario) -> Dict[str, object]:
             'controller': {'ros__parameters': controller}}
 
 
-def sweep_document(fit: Fit, scenario_file: Path, count: int = SWEEP_COUNT) -> Dict[str, object]:
+def sweep_document(fit: Fit, scenario_file: Path, count: int = SWEEP_COUNT,
+                   bars: Optional[Mapping[str, float]] = None) -> Dict[str, object]:
     """An uncertainty set over the identified scenario, as a document.
 
     Each fitted parameter uniform over its 95 % interval (within its allowed range), under the
-    scenario file's own controller.
+    scenario file's own controller; with ``bars`` (what ``tune`` needs) a run's bounds.
     """
     specs = {s.name: s for s in NODE_PARAMETERS['plant']}
     values = fit.structure.plant_values(fit.theta)
@@ -682,4 +683,5 @@ def sweep_document(fit: Fit, scenario_file: Path, count: int = SWEEP_COUNT) -> D
         if low < high:
             parameters[name] = {'uniform': [low, high]}
     return {'scenario': str(scenario_file), 'controller': 'file', 'count': count, 'seed': 1,
-            'duration': 20.0, 'parameters': parameters}
+            'duration': 20.0, **({'bars': dict(bars)} if bars else {}),
+            'parameters': parameters}

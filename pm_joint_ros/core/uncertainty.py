@@ -219,7 +219,8 @@ def distribution(name: str, given: Any, scenario: Scenario) -> Distribution:
     return Distribution(name, kind, (low, high))
 
 
-def _bars(given: Any) -> Dict[str, float]:
+def check_bars(given: Any) -> Dict[str, float]:
+    """The bars ``{metric: bound}`` of ``given``, checked: metrics of BAR_METRICS, numbers."""
     if not isinstance(given, dict):
         raise ParameterError(f'bars = {given!r}: expected a mapping metric: bound')
     bars = {}
@@ -265,7 +266,7 @@ def load_uncertainty_set(path: Union[str, Path]) -> UncertaintySet:
         duration = _field(document, 'duration', float, 20.0)
         if not (math.isfinite(duration) and duration > 0.0):
             raise ParameterError(f"'duration' = {duration}: expected simulated seconds > 0")
-        bars = _bars(document.get('bars', {}))
+        bars = check_bars(document.get('bars', {}))
         given = _field(document, 'parameters', dict, {})
         parameters = []
         for name, declared in given.items():

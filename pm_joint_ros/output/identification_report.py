@@ -109,7 +109,8 @@ def write_report(out: Path, fit: Fit, recordings: Sequence[Recording], nominal: 
               f'(quantization, resolution / sqrt 12) {fit.floor:.4g} rad: '
               + (f'{fit.residual_ratio:.3g} x the floor.' if fit.floor > 0 else
                  'no lattice found, so no floor to compare with.'), '',
-              f'Validation: free runs of {VALIDATION_WINDOW:g} s over the held-out part, each '
+              f'Validation: free runs of {VALIDATION_WINDOW:g} s over the held-out part (and '
+              'each `--check` recording), each '
               'from its estimated initial state (compare\'s default), fit = 100 (1 - ||y - '
               'y_hat|| / ||y - mean y||). A fit percentage alone proves little (a wrong '
               'minimum still scores 98-99 %): the residual against the floor, and the fit on '

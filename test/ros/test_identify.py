@@ -28,6 +28,7 @@ from sensor_msgs.msg import JointState
 
 from pm_joint_ros import identify
 from pm_joint_ros.core.scenarios import load_scenario
+from pm_joint_ros.core.tuning import load_tune_file
 from pm_joint_ros.core.uncertainty import load_uncertainty_set
 from pm_joint_ros.ros.bag import BagWriter
 from pm_joint_ros.ros.sil_run import run_sil
@@ -36,6 +37,7 @@ from ros_harness import new_domain_id
 from scenario_runs import CONFIG
 
 EXPERIMENT = CONFIG / 'identification' / 'case1_identification.yaml'
+TUNE = CONFIG / 'tune' / 'realistic_joint.yaml'     # 7 gains, 64 draws, 300 certified
 
 
 @pytest.fixture(scope='module')
@@ -78,6 +80,31 @@ def test_two_recordings_mcap_and_sqlite3_are_fitted_together(
     assert status == 0
     report = (tmp_path / 'report.md').read_text()
     assert 'identify_mcap' in report and 'identify_sqlite' in report
+
+
+def test_a_check_recording_is_validated_but_not_fitted(
+        mcap_recording, sqlite_recording, tmp_path):
+    status, _ = identify_main(mcap_recording, '--check', sqlite_recording, '--out', tmp_path)
+    assert status == 0
+    report = (tmp_path / 'report.md').read_text()
+    assert '1 recording(s)' in report and '| identify_sqlite |' in report
+
+
+def test_bars_and_a_tune_file_give_a_tune_yaml_over_the_sweep_that_tune_reads(
+        mcap_recording, tmp_path):
+    status, _ = identify_main(mcap_recording, '--out', tmp_path, '--bars',
+                              'rms_e1_ss=1e-3,tv_u_ss=20', '--tune', TUNE)
+    assert status == 0
+    settings = load_tune_file(tmp_path / 'tune.yaml')
+    assert settings.uset.path == tmp_path / 'sweep.yaml'
+    assert settings.uset.bars == {'rms_e1_ss': 1e-3, 'tv_u_ss': 20.0}
+    assert settings.uset.runs == 300 and len(settings.gains) == 7   # the 300 certified draws
+
+
+def test_bars_that_are_no_numbers_are_refused_in_one_line(tmp_path):
+    status, errors = identify_main(tmp_path / 'none', '--bars', 'rms_e1_ss=small')
+    assert status == 2 and len(errors.strip().splitlines()) == 1
+    assert "'rms_e1_ss' = 'small': expected a finite number" in errors
 
 
 def test_a_residual_above_the_bound_writes_the_report_but_no_scenario(mcap_recording, tmp_path):
