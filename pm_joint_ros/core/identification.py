@@ -513,9 +513,10 @@ def _search(structure: Structure, recordings: Sequence[Recording],
     Each candidate (a delay, a start) runs PROBE_EVALUATIONS evaluations. The first start at
     each delay in turn until one comes within DELAY_PROBE_RATIO floors (the equation-error
     delay is one period off on some joints: 7.5 to 10 floors there, 1.0 at the true one); then,
-    unless within ``enough``, the other starts at the best delay (the physical lever arm can
-    stop in a minimum of the curvature: 3.2 floors from the nominal R on a joint, 1.0 from
-    1.3 R). The best candidate is then solved to the end.
+    unless within ``enough``, the other starts at each delay probed, the least residual first
+    (the physical lever arm can stop in a minimum of the curvature: 3.2 floors from the nominal
+    R on a joint, 1.0 from 1.3 R; on another, the nominal R left 18.7 floors at the true delay
+    and 8.4 one period off). The best candidate is then solved to the end.
     """
     delays = [d for d in (first, first - 1, first + 1) if 0 <= d <= MAX_DELAY]
     problems: Dict[int, Problem] = {}
@@ -535,11 +536,12 @@ def _search(structure: Structure, recordings: Sequence[Recording],
     for delay in delays:
         if probe(delay, structure.starts(guesses[delay][0])[0]) <= DELAY_PROBE_RATIO * floor:
             break
-    best, delay, _ = min(probes, key=lambda p: p[0])
-    for theta0 in structure.starts(guesses[delay][0])[1:]:
-        if best <= enough:
-            break
-        best = min(best, probe(delay, theta0))
+    best = min(p[0] for p in probes)
+    for _, delay, _ in sorted(probes, key=lambda p: p[0]):
+        for theta0 in structure.starts(guesses[delay][0])[1:]:
+            if best <= enough:
+                break
+            best = min(best, probe(delay, theta0))
     _, delay, solution = min(probes, key=lambda p: p[0])
     problem = problems[delay]
     if solution.status == 0:                 # stopped by PROBE_EVALUATIONS: go on from there
