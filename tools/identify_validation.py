@@ -24,8 +24,9 @@ factors drawn from U[0.7, 1.3] (``default_rng([seed, k])``; normalized b0, d1, d
 inertia, damping, radius, k0) and the k-th dead-zone of the random dead-zone sets
 (config/sweeps/random_deadzones_case1_encoder.yaml), the 16-bit encoder one period late. Its
 scenario file is written to WORK/MODEL_k/ and recorded by ``sil --record --executor events``
-(the real nodes in lockstep, a rosbag2 bag): 20 s of the experiment, and a second recording of
-MULTISINE_SECONDS of the same joint following the multisine reference (0.5 sin t + 0.3 sin 2.7t).
+(the real nodes in lockstep, a rosbag2 bag; one already in WORK is reused): 20 s of the
+experiment, and a second recording of MULTISINE_SECONDS of the same joint following the
+multisine reference (0.5 sin t + 0.3 sin 2.7t).
 ``identify`` (the command, timed: wall and CPU) fits the first 70 % of the experiment's, validates
 on its last 30 % and on the multisine one (``--check``), and writes ``tune.yaml`` with the bars
 of BARS. With the loop (default): the file controller's study row on the identified scenario
@@ -109,7 +110,9 @@ def command(args: List[object], domain: int) -> Dict[str, float]:
 
 
 def record(scenario_file: Path, out: Path, duration: float, domain: int) -> Dict[str, float]:
-    """``sil FILE --record``: the run folder ``out`` with its bag."""
+    """``sil FILE --record``: the run folder ``out`` with its bag (one made before is kept)."""
+    if (out / 'bag').is_dir():
+        return {'wall': None}
     done = command([BIN / 'sil', scenario_file, '--record', '--out', out, '--duration',
                     duration, '--executor', 'events'], domain)
     if done['status'] != 0:
