@@ -254,7 +254,9 @@ def main() -> int:
                         help='without the study rows and the tune')
     args = parser.parse_args()
     if args.table:
-        rows = [json.loads(line) for path in args.table for line in path.read_text().splitlines()]
+        latest = {(r['model'], r['joint']): r for r in (
+            json.loads(line) for path in args.table for line in path.read_text().splitlines())}
+        rows = [latest[key] for key in sorted(latest)]     # a joint run again: its last row
         for model in sorted({r['model'] for r in rows}):
             print(f'{model}:\n\n' + table([r for r in rows if r['model'] == model]) + '\n')
         return 0
