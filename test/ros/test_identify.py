@@ -87,7 +87,7 @@ def test_a_check_recording_is_validated_but_not_fitted(
     status, _ = identify_main(mcap_recording, '--check', sqlite_recording, '--out', tmp_path)
     assert status == 0
     report = (tmp_path / 'report.md').read_text()
-    assert '1 recording(s)' in report and '| identify_sqlite |' in report
+    assert '1 recording(s)' in report and '| identify_sqlite' in report   # validated only
 
 
 def test_bars_and_a_tune_file_give_a_tune_yaml_over_the_sweep_that_tune_reads(
