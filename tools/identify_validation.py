@@ -24,7 +24,7 @@ factors drawn from U[0.7, 1.3] (``default_rng([seed, k])``; normalized b0, d1, d
 inertia, damping, radius, k0) and the k-th dead-zone of the random dead-zone sets
 (config/sweeps/random_deadzones_case1_encoder.yaml), the 16-bit encoder one period late. Its
 scenario file is written to WORK/MODEL_k/ and recorded by ``sil --record --executor events``
-(the real nodes in lockstep, a rosbag2 bag; one already in WORK is reused): 20 s of the
+(the real nodes in lockstep, a rosbag2 bag; a whole one already in WORK is reused): 20 s of the
 experiment, and a second recording of MULTISINE_SECONDS of the same joint following the
 multisine reference (0.5 sin t + 0.3 sin 2.7t).
 ``identify`` (the command, timed: wall and CPU) fits the first 70 % of the experiment's, validates
@@ -41,6 +41,7 @@ import json
 import os
 import re
 import resource
+import shutil
 import subprocess
 import sys
 import time
@@ -110,9 +111,15 @@ def command(args: List[object], domain: int) -> Dict[str, float]:
 
 
 def record(scenario_file: Path, out: Path, duration: float, domain: int) -> Dict[str, float]:
-    """``sil FILE --record``: the run folder ``out`` with its bag (one made before is kept)."""
-    if (out / 'bag').is_dir():
+    """``sil FILE --record``: the run folder ``out`` with its bag (a whole one made is kept).
+
+    A run folder without metrics.json of ``duration`` (an interrupted run's bag) is made again.
+    """
+    metrics = out / 'metrics.json'
+    if metrics.is_file() and json.loads(metrics.read_text())['duration'] >= duration - 1e-6:
         return {'wall': None}
+    if out.exists():
+        shutil.rmtree(out)
     done = command([BIN / 'sil', scenario_file, '--record', '--out', out, '--duration',
                     duration, '--executor', 'events'], domain)
     if done['status'] != 0:
