@@ -35,6 +35,7 @@ disturbance's frequency stays nominal.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -56,6 +57,7 @@ from .batch.plant import BatchActuator, batch_plant
 SEGMENT_SECONDS = 0.5        # multiple shooting: each segment's own initial state
 CONTINUITY_WEIGHT = 10.0     # a defect of one floor between segments weighs as 10 samples
 VALIDATION_WINDOW = 2.0      # s: the free runs of the validation fit, each from its own state
+VALIDATION_STATE = 0.25      # s: the start of a window that gives its initial state
 SMOOTHING_SECONDS = 0.05     # Savitzky-Golay window of the equation-error fit's derivatives
 MAX_DELAY = 5                # control periods tried
 LEVER_ARM_STARTS = (1.0, 0.7, 1.3)   # times the nominal R: the physical fit's starts
@@ -592,10 +594,11 @@ class Validation:
 
 
 def validate(fit: Fit, recording: Recording) -> Validation:
-    """The model's free runs over windows of ``recording``, each from its best initial state.
+    """The model's free runs over windows of ``recording``, each from its estimated initial state.
 
-    The parameters are the fit's; only each window's initial state is estimated, as compare does
-    by default (an unstable joint's single free run drifts from any estimated state).
+    The parameters are the fit's; only each window's initial state is estimated, from the
+    window's first VALIDATION_STATE s (an unstable joint's single free run drifts from any
+    estimated state; shooting over the whole window each iteration cost 8x the time).
     fit = 100 (1 - ||y - y_hat|| / ||y - mean y||).
     """
     length = int(round(VALIDATION_WINDOW / fit.period))
@@ -603,7 +606,10 @@ def validate(fit: Fit, recording: Recording) -> Validation:
         length = len(recording.t) - fit.delay
     segments = cut([recording], fit.delay, length, [smoothed(recording, fit.delay)[:2]])
     floor = fit.floor if fit.floor > 0 else floor_of(0.0, recording.position)
-    problem = Problem(fit.structure, segments, floor, fit.theta, continuity=False)
+    head = min(length, int(round(VALIDATION_STATE / fit.period)))
+    starts = dataclasses.replace(segments, command=segments.command[:, :head],
+                                 t=segments.t[:, :head], measured=segments.measured[:, :head])
+    problem = Problem(fit.structure, starts, floor, fit.theta, continuity=False)
     solution = problem.solve(segments.start.ravel())
     _, states = problem.split(solution.x)
     return compare(fit, states, segments)
