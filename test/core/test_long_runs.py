@@ -62,14 +62,10 @@ def test_over_one_hour_the_last_10_minutes_track_within_2x_of_minutes_1_to_10(ho
 
 
 # The hour's first 600 s are the run of 600 s (one deterministic step after the other).
-@pytest.mark.parametrize('name', ['case1_deadzone', 'case2_deadzone'])
+@pytest.mark.parametrize('name', ['case1_deadzone', 'case2_deadzone', pytest.param(
+    'case1_no_deadzone', marks=pytest.mark.xfail(
+        strict=True, reason='known: without dead-zone the leakage of (23) lets zeta decay '
+        '(1.56 -> 0.26 by 600 s) and the last 100 s track 6x worse than 5-100 s'))])
 def test_over_600_s_the_last_100_s_track_within_2x_of_seconds_5_to_100(hour_runs, name):
     result = hour_runs(name)
-    assert rms_between(result.trace, 500.0, 600.0) <= 2 * rms_between(result.trace, 5.0, 100.0)
-
-
-@pytest.mark.xfail(strict=True, reason='known: without dead-zone the leakage of (23) lets zeta '
-                   'decay (1.56 -> 0.26 by 600 s) and the last 100 s track 6x worse than 5-100 s')
-def test_over_600_s_without_dead_zone_the_last_100_s_track_within_2x(hour_runs):
-    result = hour_runs('case1_no_deadzone')
     assert rms_between(result.trace, 500.0, 600.0) <= 2 * rms_between(result.trace, 5.0, 100.0)
