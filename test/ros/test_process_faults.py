@@ -20,7 +20,9 @@ a pole at +0.78 1/s in Case 1), so on the plant's safe 0 V their joint drifts aw
 while no controller runs, and how far it gets depends on how long a new one takes to start.
 A recorder runs beside them throughout; its bag must show the run through the fault, and hold
 every state the watcher (a listener in another process) received while the recorder knew the
-plant.
+plant. The node processes run with config/fastdds.xml, the Fast DDS profile for nodes that are
+killed and started again (a 5 s lease): with Fast DDS's 20 s one a new node went unheard by its
+peers for 20-30 s in one restart of five, once more than 60 s (docs/design.md §8).
 """
 import os
 import signal
@@ -52,6 +54,7 @@ from ros_harness import counters_of, ros_context
 from scenario_runs import CONFIG
 
 SCENARIO = CONFIG / 'physical.yaml'
+DDS_PROFILE = CONFIG / 'fastdds.xml'
 RATE = 500.0        # Hz: control and state publish rate, a lighter load than 1 kHz on 2 cores
 DELIVERY = 30.0    # s: the longest the recorder is given to catch up with the watcher
 TRACKING = 0.01     # rad: RMS of e1 over 1 s that counts as tracking (offline at 500 Hz: 6.6e-4)
@@ -62,8 +65,9 @@ def start(module, domain_id, *params):
             str(SCENARIO), '-p', f'control_rate:={RATE}', '-p', f'publish_rate:={RATE}']
     for p in params:
         args += ['-p', p]
-    return subprocess.Popen(args, env={**os.environ, 'ROS_DOMAIN_ID': str(domain_id)},
-                            start_new_session=True, stdout=subprocess.DEVNULL,
+    env = {**os.environ, 'ROS_DOMAIN_ID': str(domain_id),
+           'FASTRTPS_DEFAULT_PROFILES_FILE': str(DDS_PROFILE)}
+    return subprocess.Popen(args, env=env, start_new_session=True, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
 
 
@@ -361,8 +365,8 @@ def test_killed_plant_stops_the_controller_and_after_a_reset_a_new_plant_tracks(
     watcher.levels.pop('plant', None)
     children.append(start('plant', domain_id))
     # The new plant hears the running controller only once DDS has matched its subscription to
-    # that publisher: 7-12 s in some runs beside two busy processes, while the controller got
-    # the new states at once and adapted on a joint held at 0 V (docs/design.md §8). So: wait
+    # that publisher (up to 9.3 s after its start with the 5 s lease, beside a busy process),
+    # while the controller may have got the new states at once (docs/design.md §8). So: wait
     # until the plant reports commands, then set the adapted state back, as after any change of
     # plant.
     assert spin_until(executor, lambda: watcher.levels.get('plant') == DiagnosticStatus.OK,
