@@ -34,6 +34,7 @@ done
 test -f "$prefix/share/ament_index/resource_index/packages/pm_joint_ros"
 test -f "$prefix/share/pm_joint_ros/package.xml"
 test -f "$prefix/share/pm_joint_ros/config/case1_deadzone.yaml"
+test -f "$prefix/share/pm_joint_ros/config/fastdds.xml"
 set +u
 source "$ws/install/setup.bash"
 set -u
