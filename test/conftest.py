@@ -12,10 +12,21 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Fixtures of the whole suite (no ROS here: the core's tests run without rclpy)."""
-import pytest
+"""Fixtures of the whole suite (no ROS here: the core's tests run without rclpy).
 
-from scenario_runs import load_every_scenario
+With ``PM_JOINT_ROS_NO_ROS`` set (tools/run_tests.sh does, for test/core), ``import rclpy``
+raises ImportError before anything is imported: here, not in the runner's process, so that every
+pytest-xdist worker has it too.
+"""
+import os
+import sys
+
+if os.environ.get('PM_JOINT_ROS_NO_ROS'):
+    sys.modules['rclpy'] = None
+
+import pytest  # noqa: E402
+
+from scenario_runs import load_every_scenario  # noqa: E402
 
 
 @pytest.fixture(scope='session')

@@ -13,6 +13,7 @@
 # limitations under the License.
 
 """Helpers every part of the suite shares, without ROS: the scenario files and offline runs."""
+import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Callable, Optional, Sequence, Tuple
@@ -39,11 +40,13 @@ def run_cache(scenarios: dict, duration: float,
     """``get(name, controller='adaptive_nn:default', rate=None)``: an offline run, cached.
 
     Each run of ``duration`` s is computed once. The runs ``side_by_side`` ((name, controller)
-    pairs) are computed at once, each in a process of its own, so that long runs use every core.
+    pairs) are computed at once, each in a process of its own, so that long runs use every core
+    (spawned, not forked: a pytest-xdist worker has threads of its own).
     """
     cache = {}
     if side_by_side:
-        with ProcessPoolExecutor(max_workers=len(side_by_side)) as pool:
+        with ProcessPoolExecutor(max_workers=len(side_by_side),
+                                 mp_context=multiprocessing.get_context('spawn')) as pool:
             results = pool.map(run, [scenarios[name] for name, _ in side_by_side],
                                [controller for _, controller in side_by_side],
                                [duration] * len(side_by_side))

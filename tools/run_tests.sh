@@ -14,22 +14,21 @@
 # limitations under the License.
 
 # Second command of the README: set up .venv and run the test suite in two parts. First the
-# core's tests (test/core) with rclpy made unimportable, which shows they need no ROS; then the
-# ROS tests (test/ros) and the lint tests. Arguments go to both pytest runs (e.g. -m slow).
-# A part that selects no test (pytest status 5) is not a failure; both selecting none is.
+# core's tests (test/core) with rclpy made unimportable (PM_JOINT_ROS_NO_ROS, test/conftest.py),
+# which shows they need no ROS, a test file per worker on every core (pytest-xdist; a file's
+# module fixtures, such as its long runs, are computed once); then the ROS tests (test/ros) and
+# the lint tests, one at a time (wall-clock runs beside each other would judge the machine's
+# load). Arguments go to both pytest runs (e.g. -m slow). A part that selects no test (pytest
+# status 5) is not a failure; both selecting none is.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup_venv.sh
 statuses=()
-core_tests="import sys, pytest
-sys.modules['rclpy'] = None          # import rclpy now raises ImportError
-sys.exit(pytest.main(['test/core', *sys.argv[1:]]))"
 for part in core ros; do
     status=0
     if [ "$part" = core ]; then
-        # python -c, not a script on stdin: the sweep's Dask workers are spawned processes,
-        # which re-import a main module that has a file ('<stdin>' has none)
-        .venv/bin/python -c "$core_tests" "$@" || status=$?
+        PM_JOINT_ROS_NO_ROS=1 .venv/bin/python -m pytest test/core -n auto --dist loadfile "$@" \
+            || status=$?
     else
         .venv/bin/python -m pytest test/ros test/test_lint.py "$@" || status=$?
     fi
