@@ -66,7 +66,9 @@ FACTORS = {'normalized': ('b0', 'd1', 'd2'),
 DEADZONES = ROOT / 'config/sweeps/random_deadzones_case1_encoder.yaml'
 # the bars the tuned gains must meet on the true joint: the encoder set's, the realistic joint's
 BARS = {'normalized': DEADZONES, 'physical': ROOT / 'config/sweeps/realistic_joint.yaml'}
-TUNE_GAINS = ROOT / 'config/tune/realistic_joint.yaml'   # both models' adaptive_inverse gains
+# the tune templates: each model's adaptive_inverse gains and ranges that hold its file's gains
+TUNE_GAINS = {'normalized': ROOT / 'config/tune/case1_encoder.yaml',
+              'physical': ROOT / 'config/tune/realistic_joint.yaml'}
 FACTOR_RANGE = (0.7, 1.3)
 DURATION = 20.0
 MULTISINE_SECONDS = 10.0
@@ -133,8 +135,8 @@ def with_plant(scenario: Scenario, plant: Dict[str, float]) -> Scenario:
 
 
 def tune_template(work: Path, model: str, trials: int, draws: int) -> Path:
-    """A small tune file: TUNE_GAINS's gains, ``trials`` x ``draws``, certified on ``draws``."""
-    document = yaml.safe_load(TUNE_GAINS.read_text())
+    """A small tune file: the model's TUNE_GAINS, ``trials`` x ``draws``, certified on those."""
+    document = yaml.safe_load(TUNE_GAINS[model].read_text())
     document.update(sweep=str(BARS[model]), trials=trials, draws=draws, certify=draws)
     path = work / f'tune_{model}.yaml'
     path.write_text(yaml.safe_dump(document, sort_keys=False))
