@@ -492,10 +492,12 @@ def _search(structure: Structure, recordings: Sequence[Recording],
     Each candidate (a delay, a start) runs PROBE_EVALUATIONS evaluations. The first start at
     each delay in turn until one comes within DELAY_PROBE_RATIO floors (the equation-error
     delay is one period off on some joints: 7.5 to 10 floors there, 1.0 at the true one); then,
-    unless within ``enough``, the other starts at each delay probed, the least residual first
-    (the physical lever arm can stop in a minimum of the curvature: 3.2 floors from the nominal
-    R on a joint, 1.0 from 1.3 R; on another, the nominal R left 18.7 floors at the true delay
-    and 8.4 one period off). The best candidate is then solved to the end.
+    unless within ``enough``, the other starts at each delay probed (the physical lever arm can
+    stop in a minimum of the curvature: 3.2 floors from the nominal R on a joint, 1.0 from
+    1.3 R): at the equation-error delay first, then the others the least residual first. From a
+    lever arm that far off a delay's residual does not say which delay is right: on a joint the
+    nominal R left 18.7 floors at the true delay, the equation-error one, and 8.4 one period
+    off. The best candidate is then solved to the end.
     """
     delays = [d for d in (first, first - 1, first + 1) if 0 <= d <= MAX_DELAY]
     problems: Dict[int, Problem] = {}
@@ -516,7 +518,7 @@ def _search(structure: Structure, recordings: Sequence[Recording],
         if probe(delay, structure.starts(guesses[delay][0])[0]) <= DELAY_PROBE_RATIO * floor:
             break
     best = min(p[0] for p in probes)
-    for _, delay, _ in sorted(probes, key=lambda p: p[0]):
+    for _, delay, _ in sorted(probes, key=lambda p: (p[1] != first, p[0])):
         for theta0 in structure.starts(guesses[delay][0])[1:]:
             if best <= enough:
                 break
