@@ -365,7 +365,7 @@ def test_killed_plant_stops_the_controller_and_after_a_reset_a_new_plant_tracks(
     watcher.levels.pop('plant', None)
     children.append(start('plant', domain_id))
     # The new plant hears the running controller only once DDS has matched its subscription to
-    # that publisher (up to 9.3 s after its start with the 5 s lease, beside a busy process),
+    # that publisher (up to 9.9 s after its start with the 5 s lease, beside a busy process),
     # while the controller may have got the new states at once (docs/design.md §8). So: wait
     # until the plant reports commands, then set the adapted state back, as after any change of
     # plant.
