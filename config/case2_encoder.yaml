@@ -31,9 +31,22 @@ controller:
   ros__parameters:
     law: adaptive_inverse
     preset: inverse_observer    # the inverse preset with leak_zeta 0.01, branch_filter 0.2 s
+    # over the preset, tuned over the random dead-zones of this joint (`tune
+    # config/tune/case2_encoder.yaml`, trial 87 of 200; docs/actuator_sensor.md §12):
+    k: 11.82                    # 1/s
+    feedback_gain: 5.532        # K_r
+    alpha: 0.3068
+    rate_va: 0.7319
+    rate_zeta: 0.1227
+    branch_filter: 0.2442       # s
+    zeta_max: 2.889             # prior bound of zeta (projection)
+    # projection instead of leakage: no leak of NN1's weights or zeta; zeta_max bounds zeta
+    # (with the preset's leaks zeta and NN1 drained over 600 s, docs/actuator_sensor.md §12)
+    leak_va: 0.0
+    leak_zeta: 0.0
     inverse_update_margin: 0.02 # the inverse learns only where its branch is clear
     velocity_source: observer
-    observer_bandwidth: 40.0    # rad/s
+    observer_bandwidth: 35.21   # rad/s (tuned)
     observer_input_gain: 1.0    # rad/s^2/V: nominal b_n, at or below the loop's b0 m q
     observer_deadband: 4.79e-05 # rad: half a count
     observer_delay: 1           # the known measurement delay, control periods

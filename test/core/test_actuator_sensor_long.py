@@ -12,10 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The real actuator and sensor over 200 s and over random joints and dead-zones (slow tier).
+"""The real actuator and sensor over 200 and 600 s and over random joints and dead-zones (slow tier).
 
 `tools/run_tests.sh -m slow` runs them (CI does). Bars of docs/actuator_sensor.md.
 """
+import numpy as np
 import pytest
 
 from pm_joint_ros import study
@@ -27,10 +28,12 @@ pytestmark = pytest.mark.slow
 LONG = 200.0
 VALVE_BARS = [('case1_valve', study.FILE, 3e-4), ('case2_valve', study.FILE, 3e-4),
               ('physical', 'adaptive_inverse:inverse_valve', 3e-4)]
-ENCODER_SCENARIOS = ['case1_encoder', 'case2_encoder']
+# the encoder files' bars (docs/actuator_sensor.md §7), held in every 20 s window of 600 s
+ENCODER_BARS = [('case1_encoder', 5e-4), ('case2_encoder', 3e-4)]
+DRIFT = 600.0
 # every run of 200 s the tests below look at, computed side by side
 LONG_RUNS = [(name, controller) for name, controller, _ in VALVE_BARS] + [
-    (name, study.FILE) for name in ENCODER_SCENARIOS + ['physical_encoder']]
+    ('physical_encoder', study.FILE)]
 
 
 def tv_between(trace: dict, start: float, end: float) -> float:
@@ -45,6 +48,11 @@ def long_runs(scenarios):
     return run_cache(scenarios, LONG, LONG_RUNS)
 
 
+@pytest.fixture(scope='module')
+def drift_runs(scenarios):
+    return run_cache(scenarios, DRIFT, [(name, study.FILE) for name, _ in ENCODER_BARS])
+
+
 @pytest.mark.parametrize('name, controller, bar', VALVE_BARS)
 def test_behind_a_12_V_valve_200_s_stay_smooth_and_within_3e_4_rad(
         long_runs, name, controller, bar):
@@ -54,12 +62,23 @@ def test_behind_a_12_V_valve_200_s_stay_smooth_and_within_3e_4_rad(
     assert result.metrics['rms_e1_ss'] <= bar
 
 
-@pytest.mark.parametrize('name', ENCODER_SCENARIOS)
-def test_on_the_encoder_200_s_stay_stable_and_smooth(long_runs, name):
-    result = long_runs(name, study.FILE)
-    assert not result.metrics['diverged']
-    assert tv_between(result.trace, 100.0, LONG) <= 20.0
-    assert rms_between(result.trace, 100.0, LONG) <= 2 * rms_between(result.trace, 5.0, 100.0)
+@pytest.mark.parametrize('name, bar', ENCODER_BARS)
+def test_on_the_encoder_every_20_s_window_of_600_s_is_within_the_bars(drift_runs, name, bar):
+    """Measured: worst windows 3.41e-4 rad, 15.0 V/s (Case 1); 1.34e-4 rad, 9.5 V/s (Case 2)."""
+    metrics = drift_runs(name, study.FILE).metrics
+    assert not metrics['diverged']
+    assert metrics['rms_e1_worst_window'] <= bar and metrics['tv_u_worst_window'] <= 20.0
+
+
+@pytest.mark.parametrize('name', [name for name, _ in ENCODER_BARS])
+def test_on_the_encoder_the_weights_and_zeta_settle_within_10_percent_over_600_s(drift_runs,
+                                                                                  name):
+    """The means of 500-600 s against 400-500 s; measured: ||V_a|| -0.3 % / -0.2 %, zeta 0."""
+    state = drift_runs(name, study.FILE).adaptive_state
+    last = state['t'] >= DRIFT - 100.0
+    before = (state['t'] >= DRIFT - 200.0) & ~last
+    for key in ('norm_Va', 'zeta'):
+        assert np.mean(state[key][last]) == pytest.approx(np.mean(state[key][before]), rel=0.1)
 
 
 def test_the_realistic_joint_stays_stable_within_1e_3_rad_over_200_s(long_runs):
