@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The real actuator and sensor over 200 and 600 s and over random joints and dead-zones (slow tier).
+"""The real actuator and sensor over 200 and 600 s, over random joints and dead-zones (slow tier).
 
 `tools/run_tests.sh -m slow` runs them (CI does). Bars of docs/actuator_sensor.md.
 """
@@ -71,8 +71,8 @@ def test_on_the_encoder_every_20_s_window_of_600_s_is_within_the_bars(drift_runs
 
 
 @pytest.mark.parametrize('name', [name for name, _ in ENCODER_BARS])
-def test_on_the_encoder_the_weights_and_zeta_settle_within_10_percent_over_600_s(drift_runs,
-                                                                                  name):
+def test_on_the_encoder_the_weights_and_zeta_settle_within_10_percent_over_600_s(
+        drift_runs, name):
     """The means of 500-600 s against 400-500 s; measured: ||V_a|| -0.3 % / -0.2 %, zeta 0."""
     state = drift_runs(name, study.FILE).adaptive_state
     last = state['t'] >= DRIFT - 100.0
