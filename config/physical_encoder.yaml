@@ -4,7 +4,8 @@
 # extended-state observer (velocity_source: observer), predicting over the known delay, with a
 # dead-zone of half a count on the innovation (docs/actuator_sensor.md). With the observer the
 # robust term's loop gain must stay below the observer's bandwidth, so this file lowers it (alpha
-# 2.5 instead of 0.12, zeta_max 0.7) and lets NN1 learn faster instead (docs/actuator_sensor.md §8).
+# 1.567 instead of 0.12, zeta_max 1.581) and lets NN1 learn faster instead (docs/actuator_sensor.md
+# §8, §12).
 /**:
   ros__parameters:
     control_rate: 1000.0
@@ -42,18 +43,24 @@ controller:
   ros__parameters:
     law: adaptive_inverse
     preset: inverse_observer    # the inverse preset with leak_zeta 0.01, branch_filter 0.2 s
-    # over the preset, chosen by a random search (docs/actuator_sensor.md §8):
-    alpha: 2.5                  # robust gain zeta p^2 / alpha about 20x below the preset's
-    rate_va: 300.0              # NN1 learns the joint's dynamics instead
-    leak_va: 0.001
-    feedback_gain: 40.0         # K_r
-    k: 16.0
+    # over the preset, tuned over the realistic joint's set (`tune
+    # config/tune/realistic_joint.yaml`, trial 146 of 150; docs/actuator_sensor.md §12):
+    alpha: 1.567                # robust gain zeta p^2 / alpha far below the preset's
+    rate_va: 400.6              # NN1 learns the joint's dynamics instead
+    rate_zeta: 0.2412
+    feedback_gain: 23.90        # K_r
+    k: 8.822
     branch_filter: 0.1          # s
+    # projection instead of leakage: NN1's output weights on the ball ||V_a|| <= va_max, zeta
+    # below zeta_max, no leak of either (docs/actuator_sensor.md §11, §12)
+    leak_va: 0.0
+    leak_zeta: 0.0
+    va_max: 1.921
     command_limit: 12.0         # V: the valve's range (input_limit), known to the controller
     inverse_update_margin: 0.02 # adaptive_inverse: learn only where the branch is clear
-    zeta_max: 0.7               # prior bound of zeta
+    zeta_max: 1.581             # prior bound of zeta (tuned)
     velocity_source: observer
-    observer_bandwidth: 55.0    # rad/s
+    observer_bandwidth: 66.46   # rad/s (tuned)
     observer_input_gain: 1.0    # rad/s^2/V: nominal b_n, at or below the loop's b0 m q
     observer_deadband: 4.79e-05 # rad: half a count
     observer_delay: 1           # the known measurement delay, control periods

@@ -28,8 +28,10 @@ pytestmark = pytest.mark.slow
 LONG = 200.0
 VALVE_BARS = [('case1_valve', study.FILE, 3e-4), ('case2_valve', study.FILE, 3e-4),
               ('physical', 'adaptive_inverse:inverse_valve', 3e-4)]
-# the encoder files' bars (docs/actuator_sensor.md §7), held in every 20 s window of 600 s
-ENCODER_BARS = [('case1_encoder', 5e-4), ('case2_encoder', 3e-4)]
+# the encoder files' and the realistic joint's bars of rms_e1 (docs/actuator_sensor.md §7), in
+# every 20 s window of 600 s; tv_u's bar is 20 V/s for the three
+DRIFT_BARS = [('case1_encoder', 5e-4), ('case2_encoder', 3e-4), ('physical_encoder', 1e-3)]
+DRIFT_NAMES = [name for name, _ in DRIFT_BARS]
 DRIFT = 600.0
 # every run of 200 s the tests below look at, computed side by side
 LONG_RUNS = [(name, controller) for name, controller, _ in VALVE_BARS] + [
@@ -50,7 +52,7 @@ def long_runs(scenarios):
 
 @pytest.fixture(scope='module')
 def drift_runs(scenarios):
-    return run_cache(scenarios, DRIFT, [(name, study.FILE) for name, _ in ENCODER_BARS])
+    return run_cache(scenarios, DRIFT, [(name, study.FILE) for name in DRIFT_NAMES])
 
 
 @pytest.mark.parametrize('name, controller, bar', VALVE_BARS)
@@ -62,18 +64,25 @@ def test_behind_a_12_V_valve_200_s_stay_smooth_and_within_3e_4_rad(
     assert result.metrics['rms_e1_ss'] <= bar
 
 
-@pytest.mark.parametrize('name, bar', ENCODER_BARS)
-def test_on_the_encoder_every_20_s_window_of_600_s_is_within_the_bars(drift_runs, name, bar):
-    """Measured: worst windows 3.41e-4 rad, 15.0 V/s (Case 1); 1.34e-4 rad, 9.5 V/s (Case 2)."""
+@pytest.mark.parametrize('name, bar', DRIFT_BARS)
+def test_every_20_s_window_of_600_s_tracks_within_the_bar(drift_runs, name, bar):
+    """Measured, worst window: 3.41e-4 (Case 1), 1.34e-4 (Case 2), 9.9e-4 rad (realistic)."""
     metrics = drift_runs(name, study.FILE).metrics
-    assert not metrics['diverged']
-    assert metrics['rms_e1_worst_window'] <= bar and metrics['tv_u_worst_window'] <= 20.0
+    assert not metrics['diverged'] and metrics['rms_e1_worst_window'] <= bar
 
 
-@pytest.mark.parametrize('name', [name for name, _ in ENCODER_BARS])
-def test_on_the_encoder_the_weights_and_zeta_settle_within_10_percent_over_600_s(
-        drift_runs, name):
-    """The means of 500-600 s against 400-500 s; measured: ||V_a|| -0.3 % / -0.2 %, zeta 0."""
+@pytest.mark.parametrize('name', DRIFT_NAMES[:2] + [pytest.param(
+    'physical_encoder', marks=pytest.mark.xfail(
+        strict=True, reason='not reached: its variation creeps from 12.5 V/s (20-40 s) to 20.2 '
+        '(580-600 s) with the norms settled (docs/actuator_sensor.md §12)'))])
+def test_every_20_s_window_of_600_s_varies_the_command_by_at_most_20_V_per_s(drift_runs, name):
+    """Measured, worst window: 15.0 V/s (Case 1), 9.5 V/s (Case 2)."""
+    assert drift_runs(name, study.FILE).metrics['tv_u_worst_window'] <= 20.0
+
+
+@pytest.mark.parametrize('name', DRIFT_NAMES)
+def test_the_weights_and_zeta_settle_within_10_percent_over_600_s(drift_runs, name):
+    """500-600 s against 400-500 s; measured ||V_a|| -0.3, -0.2, -0.6 %; zeta 0 (its bound)."""
     state = drift_runs(name, study.FILE).adaptive_state
     last = state['t'] >= DRIFT - 100.0
     before = (state['t'] >= DRIFT - 200.0) & ~last
@@ -87,9 +96,8 @@ def test_the_realistic_joint_stays_stable_within_1e_3_rad_over_200_s(long_runs):
     assert rms_between(result.trace, 100.0, LONG) <= 1e-3
 
 
-@pytest.mark.xfail(strict=True, reason='not reached: the loop keeps adapting, 2.6e-4 rad at '
-                   '34 V/s in 100-200 s (docs/actuator_sensor.md §8)')
 def test_the_realistic_joint_stays_within_20_V_per_s_over_100_to_200_s(long_runs):
+    """Measured: 13.4 V/s (before the tuned file of docs/actuator_sensor.md §12: 34)."""
     assert tv_between(long_runs('physical_encoder', study.FILE).trace, 100.0, LONG) <= 20.0
 
 
