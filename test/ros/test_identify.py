@@ -37,7 +37,7 @@ from ros_harness import new_domain_id
 from scenario_runs import CONFIG
 
 EXPERIMENT = CONFIG / 'identification' / 'case1_identification.yaml'
-TUNE = CONFIG / 'tune' / 'realistic_joint.yaml'     # 7 gains, 64 draws, 300 certified
+TUNE = CONFIG / 'tune' / 'realistic_joint.yaml'     # 8 gains, 64 draws, 300 certified
 
 
 @pytest.fixture(scope='module')
@@ -98,7 +98,7 @@ def test_bars_and_a_tune_file_give_a_tune_yaml_over_the_sweep_that_tune_reads(
     settings = load_tune_file(tmp_path / 'tune.yaml')
     assert settings.uset.path == tmp_path / 'sweep.yaml'
     assert settings.uset.bars == {'rms_e1_ss': 1e-3, 'tv_u_ss': 20.0}
-    assert settings.uset.runs == 300 and len(settings.gains) == 7   # the 300 certified draws
+    assert settings.uset.runs == 300 and len(settings.gains) == 8   # the 300 certified draws
 
 
 def test_bars_that_are_no_numbers_are_refused_in_one_line(tmp_path):
