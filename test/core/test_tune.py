@@ -200,7 +200,7 @@ def test_a_finished_tune_is_not_overwritten_and_resumes_only_with_its_own_file(t
                                   'case2_encoder', 'case1_valve', 'case2_valve'])
 def test_the_shipped_tune_files_load_and_start_from_their_controllers_gains(name):
     settings = load_tune_file(Path(__file__).parents[2] / 'config' / 'tune' / f'{name}.yaml')
-    assert (settings.draws, settings.certify) == (64, 300) and 100 <= settings.trials <= 200
+    assert (settings.draws, settings.certify) == (64, 300) and settings.trials in (150, 200)
     baseline = tune.baseline_gains(settings)
     values = controller_values(settings.uset.scenario, settings.uset.controller)
     assert baseline == {d.name: values[d.name] for d in settings.gains}
