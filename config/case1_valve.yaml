@@ -28,9 +28,16 @@ controller:
   ros__parameters:
     law: adaptive_inverse
     preset: inverse_valve       # the inverse preset with leak_zeta 0.01
+    # over the preset, tuned over the random dead-zones of this joint behind the valve (`tune
+    # config/tune/case1_valve.yaml`, trial 185 of 200; docs/tuning.md):
+    k: 5.488                    # 1/s
+    feedback_gain: 30.79        # K_r
+    alpha: 0.1589
+    rate_va: 9.489
+    rate_zeta: 0.5212
     command_limit: 12.0         # V: the valve's range, known to the controller
     inverse_update_margin: 0.02 # the inverse learns only where its branch is clear
-    zeta_max: 2.2               # prior bound of zeta: T b0 m q (K_r + zeta p^2 / alpha) < 2
+    zeta_max: 2.981             # prior bound of zeta (tuned)
     reference: sine            # theta_d = sin(t)
     reference_amplitude: 1.0
     reference_frequency: 1.0

@@ -1,7 +1,10 @@
 # The study's random physical joints (study --random-joints) as a sweep: inertia, damping,
-# lever radius and k0 each scaled by a uniform factor in [0.7, 1.3], behind the 12 V valve.
-scenario: physical
-controller: adaptive_inverse:inverse_valve
+# lever radius and k0 each scaled by a uniform factor in [0.7, 1.3], behind the 12 V valve, under
+# physical_inverse.yaml's controller (adaptive_inverse, its gains tuned over these joints by
+# config/tune/real_actuator.yaml; the preset it was tuned from, adaptive_inverse:inverse_valve on
+# physical.yaml, passed 86.2 % of these 1000).
+scenario: physical_inverse
+controller: file
 count: 1000
 seed: 1
 duration: 20.0

@@ -1,5 +1,7 @@
-# The gains of adaptive_inverse:inverse_valve searched over real_actuator's random physical
-# joints (docs/tuning.md): `tune config/tune/real_actuator.yaml`.
+# The gains of physical_inverse's controller (adaptive_inverse over inverse_valve) searched over
+# real_actuator's random physical joints (docs/tuning.md): `tune config/tune/real_actuator.yaml`.
+# It gave physical_inverse.yaml's gains (trial 193, run when the set's controller was the preset
+# itself, so that its trial 0 was the preset's gains; trial 0 is now the file's).
 sweep: ../sweeps/real_actuator.yaml
 gains:
   k: {log_uniform: [2.0, 40.0]}              # 1/s, r = k e1 + e2 (7)

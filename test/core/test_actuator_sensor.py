@@ -116,8 +116,11 @@ def test_behind_a_12_V_valve_adaptive_inverse_tracks_within_1e_4_rad_at_5_V_per_
     assert metrics['rms_e1_ss'] <= 1e-4 and metrics['tv_u_ss'] <= 5.0
 
 
-def test_on_the_physical_joint_adaptive_inverse_tracks_within_2e_4_rad_at_5_V_per_s(runs):
-    metrics = runs('physical', 'adaptive_inverse:inverse_valve').metrics
+@pytest.mark.parametrize('name, controller', [('physical', 'adaptive_inverse:inverse_valve'),
+                                              ('physical_inverse', study.FILE)])
+def test_on_the_physical_joint_adaptive_inverse_tracks_within_2e_4_rad_at_5_V_per_s(
+        runs, name, controller):
+    metrics = runs(name, controller).metrics
     assert metrics['max_u'] <= 12.0
     assert metrics['rms_e1_ss'] <= 2e-4 and metrics['tv_u_ss'] <= 5.0
 

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from pm_joint_ros import study
+from pm_joint_ros.core.metrics import total_variation_rate
 
 from scenario_runs import rms_between, run_cache
 
@@ -40,9 +41,8 @@ LONG_RUNS = [(name, controller) for name, controller, _ in VALVE_BARS] + [
 
 def tv_between(trace: dict, start: float, end: float) -> float:
     """Total variation rate of u over start <= t < end, V/s (the metric tv_u_ss of a window)."""
-    t, u = trace['t'], trace['u']
-    window = (t >= start) & (t < end)
-    return float(abs(u[window][1:] - u[window][:-1]).sum() / (end - start))
+    window = (trace['t'] >= start) & (trace['t'] < end)
+    return total_variation_rate(trace['t'][window], trace['u'][window])
 
 
 @pytest.fixture(scope='module')

@@ -164,8 +164,8 @@ def test_a_rejoined_reference_starts_at_the_state_and_is_its_base_from_40_time_c
 RATE = 500.0
 
 
-def restarted_case1_valve(rejoin: float, gap: float = 3.0, stall: float = 1.0):
-    """RMS of e1 in 5-10 s after a restart of case1_valve's plant, as the node does it.
+def restarted_case1_valve(rejoin: float, stall: float, gap: float = 3.0):
+    """RMS of e1 in 10-15 s after a restart of case1_valve's plant, as the node does it.
 
     The plant runs 12 s and is gone for ``gap`` s; the new one starts at its initial state. The
     controller restores the state that last tracked and joins the reference (``rejoin``) from the
@@ -181,7 +181,7 @@ def restarted_case1_valve(rejoin: float, gap: float = 3.0, stall: float = 1.0):
     watch = ClosedLoopWatch()
     dt, steps = 1.0 / RATE, int(round(12.0 * RATE))
     state, tracked, u, e1 = setup.initial_state, None, 0.0, []
-    for k in range(steps + int(round(10.0 * RATE))):
+    for k in range(steps + int(round(15.0 * RATE))):
         if k == steps:                                  # the new plant's first state
             t0 = k * dt + gap
             state, u = setup.initial_state, 0.0
@@ -197,7 +197,7 @@ def restarted_case1_valve(rejoin: float, gap: float = 3.0, stall: float = 1.0):
             u = out.u
         elif since >= 0.8:
             u = 0.0
-        if since >= 5.0:
+        if since >= 10.0:
             e1.append(state[0] - reference.sample(t).position)
         state = advance(setup.plant, state, setup.actuator.output(u),
                         t if since < 0.0 else since, dt, setup.integration_step)
@@ -206,7 +206,7 @@ def restarted_case1_valve(rejoin: float, gap: float = 3.0, stall: float = 1.0):
     return float(np.sqrt(np.mean(np.square(e1))))
 
 
-def test_a_restarted_case1_valve_plant_stalled_1_s_is_tracked_again_only_from_a_rejoin():
-    assert restarted_case1_valve(rejoin=1.0) < 2e-3       # 4.7e-5 rad
-    assert restarted_case1_valve(rejoin=0.0) > 1.0        # 298 rad: the valve cannot bring
-    #                                                       the stall's throw back
+def test_a_restarted_case1_valve_plant_stalled_2_s_is_tracked_again_only_from_a_rejoin():
+    assert restarted_case1_valve(rejoin=1.0, stall=2.0) < 2e-3     # 7.3e-4 rad
+    assert restarted_case1_valve(rejoin=0.0, stall=2.0) > 0.1      # 0.48 rad: still bringing
+    #                                                                the stall's throw back
