@@ -4,7 +4,7 @@
 # extended-state observer (velocity_source: observer), predicting over the known delay, with a
 # dead-zone of half a count on the innovation (docs/actuator_sensor.md). With the observer the
 # robust term's loop gain must stay below the observer's bandwidth, so this file lowers it (alpha
-# 1.567 instead of 0.12, zeta_max 1.581) and lets NN1 learn faster instead (docs/actuator_sensor.md
+# 1.197 instead of 0.12, zeta_max 1.687) and lets NN1 learn faster instead (docs/actuator_sensor.md
 # §8, §12).
 /**:
   ros__parameters:
@@ -44,23 +44,27 @@ controller:
     law: adaptive_inverse
     preset: inverse_observer    # the inverse preset with leak_zeta 0.01, branch_filter 0.2 s
     # over the preset, tuned over the realistic joint's set (`tune
-    # config/tune/realistic_joint.yaml`, trial 146 of 150; docs/actuator_sensor.md §12):
-    alpha: 1.567                # robust gain zeta p^2 / alpha far below the preset's
-    rate_va: 400.6              # NN1 learns the joint's dynamics instead
-    rate_zeta: 0.2412
-    feedback_gain: 23.90        # K_r
-    k: 8.822
-    branch_filter: 0.1          # s
+    # config/tune/realistic_joint.yaml`, trial 164 of 165; docs/actuator_sensor.md §12):
+    alpha: 1.197                # robust gain zeta p^2 / alpha far below the preset's
+    rate_va: 295.1              # NN1 learns the joint's dynamics instead
+    rate_zeta: 0.2067
+    feedback_gain: 18.81        # K_r
+    k: 10.39
+    branch_filter: 0.15         # s: the tune's 0.06133 raised by hand (600 s, §12)
+    rate_breakpoint: 473.4      # the inverse learns its breakpoints and slopes slower
+    rate_slope: 0.4662
+    inverse_normalization: 0.01333  # rad/s
+    inverse_smoothing: 0.03187  # V
     # projection instead of leakage: NN1's output weights on the ball ||V_a|| <= va_max, zeta
     # below zeta_max, no leak of either (docs/actuator_sensor.md §11, §12)
     leak_va: 0.0
     leak_zeta: 0.0
-    va_max: 1.921
+    va_max: 1.491
     command_limit: 12.0         # V: the valve's range (input_limit), known to the controller
     inverse_update_margin: 0.02 # adaptive_inverse: learn only where the branch is clear
-    zeta_max: 1.581             # prior bound of zeta (tuned)
+    zeta_max: 1.687             # prior bound of zeta (tuned)
     velocity_source: observer
-    observer_bandwidth: 66.46   # rad/s (tuned)
+    observer_bandwidth: 59.03   # rad/s (tuned)
     observer_input_gain: 1.0    # rad/s^2/V: nominal b_n, at or below the loop's b0 m q
     observer_deadband: 4.79e-05 # rad: half a count
     observer_delay: 1           # the known measurement delay, control periods

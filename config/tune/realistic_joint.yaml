@@ -1,8 +1,9 @@
 # The realistic joint's gains (physical_encoder's own controller, over inverse_observer) searched
 # over its parameters and dead-zone both drawn (docs/tuning.md), with NN1's output weights and the
 # robust gain bounded by projection (va_max, zeta_max) instead of leaked away:
-# `tune config/tune/realistic_joint.yaml`. It gave physical_encoder.yaml's gains (trial 146, run on
-# the file's former gains with leak_va and leak_zeta already 0: docs/actuator_sensor.md §12).
+# `tune config/tune/realistic_joint.yaml`. Its best (trial 146, run on the file's former gains with
+# leak_va and leak_zeta already 0) was refined by realistic_joint_local.yaml into
+# physical_encoder.yaml's gains (docs/actuator_sensor.md §12).
 sweep: ../sweeps/realistic_joint.yaml
 gains:
   k: {log_uniform: [4.0, 40.0]}                   # 1/s, r = k e1 + e2 (7)

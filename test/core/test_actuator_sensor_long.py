@@ -66,23 +66,20 @@ def test_behind_a_12_V_valve_200_s_stay_smooth_and_within_3e_4_rad(
 
 @pytest.mark.parametrize('name, bar', DRIFT_BARS)
 def test_every_20_s_window_of_600_s_tracks_within_the_bar(drift_runs, name, bar):
-    """Measured, worst window: 3.41e-4 (Case 1), 1.34e-4 (Case 2), 9.85e-4 rad (realistic)."""
+    """Measured, worst window: 3.41e-4 (Case 1), 1.34e-4 (Case 2), 7.61e-4 rad (realistic)."""
     metrics = drift_runs(name, study.FILE).metrics
     assert not metrics['diverged'] and metrics['rms_e1_worst_window'] <= bar
 
 
-@pytest.mark.parametrize('name', DRIFT_NAMES[:2] + [pytest.param(
-    'physical_encoder', marks=pytest.mark.xfail(
-        strict=True, reason='not reached: its variation creeps from 12.6 V/s (20-40 s) to 20.3 '
-        '(580-600 s) with the norms settled (docs/actuator_sensor.md §12)'))])
+@pytest.mark.parametrize('name', DRIFT_NAMES)
 def test_every_20_s_window_of_600_s_varies_the_command_by_at_most_20_V_per_s(drift_runs, name):
-    """Measured, worst window: 15.0 V/s (Case 1), 9.5 V/s (Case 2)."""
+    """Measured, worst window: 15.0 V/s (Case 1), 9.5 V/s (Case 2), 10.5 V/s (realistic)."""
     assert drift_runs(name, study.FILE).metrics['tv_u_worst_window'] <= 20.0
 
 
 @pytest.mark.parametrize('name', DRIFT_NAMES)
 def test_the_weights_and_zeta_settle_within_10_percent_over_600_s(drift_runs, name):
-    """500-600 s against 400-500 s; measured ||V_a|| -0.3, -0.2, -0.7 %; zeta 0 (its bound)."""
+    """500-600 s against 400-500 s; measured ||V_a|| -0.3, -0.2, -0.05 %; zeta 0 (its bound)."""
     state = drift_runs(name, study.FILE).adaptive_state
     last = state['t'] >= DRIFT - 100.0
     before = (state['t'] >= DRIFT - 200.0) & ~last
@@ -97,7 +94,7 @@ def test_the_realistic_joint_stays_stable_within_1e_3_rad_over_200_s(long_runs):
 
 
 def test_the_realistic_joint_stays_within_20_V_per_s_over_100_to_200_s(long_runs):
-    """Measured: 13.4 V/s (before the tuned file of docs/actuator_sensor.md §12: 34)."""
+    """Measured: 8.98 V/s (docs/actuator_sensor.md §12; its first tuned file 13.4, untuned 34)."""
     assert tv_between(long_runs('physical_encoder', study.FILE).trace, 100.0, LONG) <= 20.0
 
 

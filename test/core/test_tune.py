@@ -196,11 +196,11 @@ def test_a_finished_tune_is_not_overwritten_and_resumes_only_with_its_own_file(t
     assert os.path.getsize(out / 'study.db') > 0
 
 
-@pytest.mark.parametrize('name', ['real_actuator', 'realistic_joint', 'case1_encoder',
-                                  'case2_encoder', 'case1_valve', 'case2_valve'])
+@pytest.mark.parametrize('name', ['real_actuator', 'realistic_joint', 'realistic_joint_local',
+                                  'case1_encoder', 'case2_encoder', 'case1_valve', 'case2_valve'])
 def test_the_shipped_tune_files_load_and_start_from_their_controllers_gains(name):
     settings = load_tune_file(Path(__file__).parents[2] / 'config' / 'tune' / f'{name}.yaml')
-    assert (settings.draws, settings.certify) == (64, 300) and settings.trials in (150, 200)
+    assert (settings.draws, settings.certify) == (64, 300) and settings.trials >= 150
     baseline = tune.baseline_gains(settings)
     values = controller_values(settings.uset.scenario, settings.uset.controller)
     assert baseline == {d.name: values[d.name] for d in settings.gains}
