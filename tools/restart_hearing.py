@@ -35,6 +35,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.executors import SingleThreadedExecutor
 
+from pm_joint_ros.ros.processes import start_node
 from pm_joint_ros.ros.spinning import spin_until
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -50,17 +51,12 @@ def main() -> int:
     parser.add_argument('--profile', type=Path, default=None,
                         help='Fast DDS profile (FASTRTPS_DEFAULT_PROFILES_FILE) of the nodes')
     options = parser.parse_args()
-    env = {**os.environ, 'ROS_DOMAIN_ID': str(options.domain)}
-    if options.profile is not None:
-        env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(options.profile.resolve())
+    env = {} if options.profile is None else \
+        {'FASTRTPS_DEFAULT_PROFILES_FILE': str(options.profile.resolve())}
 
     def start(module: str, *params: str) -> subprocess.Popen:
-        args = [sys.executable, '-m', f'pm_joint_ros.{module}', '--ros-args', '--params-file',
-                str(SCENARIO), '-p', f'control_rate:={RATE}', '-p', f'publish_rate:={RATE}']
-        for p in params:
-            args += ['-p', p]
-        return subprocess.Popen(args, env=env, start_new_session=True,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        return start_node(module, SCENARIO, (f'control_rate:={RATE}', f'publish_rate:={RATE}')
+                          + params, options.domain, env, subprocess.DEVNULL)
 
     os.environ['ROS_DOMAIN_ID'] = str(options.domain)
     rclpy.init()

@@ -41,6 +41,8 @@ from typing import Sequence, Tuple
 
 import numpy as np
 
+from pm_joint_ros.ros.processes import start_node
+
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO = ROOT / 'config' / 'case1_valve.yaml'
 RATE = 500.0           # Hz: control and state publish rate, as the SIL tests
@@ -52,13 +54,8 @@ STALL = 0.1            # s between two states that counts as a stall
 
 
 def start(module: str, domain: int, log: Path, *params: str) -> subprocess.Popen:
-    args = [sys.executable, '-m', f'pm_joint_ros.{module}', '--ros-args', '--params-file',
-            str(SCENARIO), '-p', f'control_rate:={RATE}', '-p', f'publish_rate:={RATE}']
-    for p in params:
-        args += ['-p', p]
-    return subprocess.Popen(args, env={**os.environ, 'ROS_DOMAIN_ID': str(domain)},
-                            start_new_session=True, stdout=log.open('w'),
-                            stderr=subprocess.STDOUT)
+    rates = (f'control_rate:={RATE}', f'publish_rate:={RATE}')
+    return start_node(module, SCENARIO, rates + params, domain, output=log.open('w'))
 
 
 def stop(child: subprocess.Popen) -> None:

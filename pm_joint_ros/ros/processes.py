@@ -26,7 +26,7 @@ import signal
 import subprocess
 import sys
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import IO, Mapping, Optional, Sequence, Union
 
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
@@ -45,17 +45,26 @@ def node_overrides(time_mode: str, real_time_factor: float, subscribers: int):
 EXECUTORS = {'single': SingleThreadedExecutor, 'events': EventsExecutor}
 
 
-def start_node(name: str, scenario_file: Path, overrides, domain_id: Optional[int]):
-    """Start a node as its own process (``python -m pm_joint_ros.NAME``), in its own group."""
+def start_node(name: str, scenario_file: Path, overrides: Sequence[Union[Parameter, str]] = (),
+               domain_id: Optional[int] = None, env: Optional[Mapping[str, str]] = None,
+               output: Optional[IO] = None) -> subprocess.Popen:
+    """Start a node as its own process (``python -m pm_joint_ros.NAME``), in its own group.
+
+    ``overrides``: Parameters, or ``name:=value`` strings as ``-p`` takes them; ``env``: variables
+    set for the node on top of this process's; ``output``: where its stdout and stderr go (this
+    process's if None; ``subprocess.DEVNULL`` for nowhere).
+    """
     args = [sys.executable, '-m', f'pm_joint_ros.{name}', '--ros-args', '--params-file',
             str(scenario_file)]
     for p in overrides:
-        value = str(p.value).lower() if isinstance(p.value, bool) else p.value
-        args += ['-p', f'{p.name}:={value}']
-    env = dict(os.environ)
+        if isinstance(p, Parameter):
+            p = f'{p.name}:={str(p.value).lower() if isinstance(p.value, bool) else p.value}'
+        args += ['-p', p]
+    environ = {**os.environ, **(env or {})}
     if domain_id is not None:
-        env['ROS_DOMAIN_ID'] = str(domain_id)
-    return subprocess.Popen(args, env=env, start_new_session=True)
+        environ['ROS_DOMAIN_ID'] = str(domain_id)
+    return subprocess.Popen(args, env=environ, start_new_session=True, stdout=output,
+                            stderr=None if output is None else subprocess.STDOUT)
 
 
 def check_children(children: Sequence[subprocess.Popen]) -> None:

@@ -27,7 +27,6 @@ peers for 20-30 s in one restart of five, once more than 60 s (docs/design.md §
 import os
 import signal
 import subprocess
-import sys
 import itertools
 import time
 import warnings
@@ -48,6 +47,7 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from pm_joint_ros.ros.monitor import SilMonitor
+from pm_joint_ros.ros.processes import start_node
 from pm_joint_ros.ros.spinning import shut_down, spin_until, wait_until
 
 from ros_harness import counters_of, ros_context
@@ -61,14 +61,9 @@ TRACKING = 0.01     # rad: RMS of e1 over 1 s that counts as tracking (offline a
 
 
 def start(module, domain_id, *params):
-    args = [sys.executable, '-m', f'pm_joint_ros.{module}', '--ros-args', '--params-file',
-            str(SCENARIO), '-p', f'control_rate:={RATE}', '-p', f'publish_rate:={RATE}']
-    for p in params:
-        args += ['-p', p]
-    env = {**os.environ, 'ROS_DOMAIN_ID': str(domain_id),
-           'FASTRTPS_DEFAULT_PROFILES_FILE': str(DDS_PROFILE)}
-    return subprocess.Popen(args, env=env, start_new_session=True, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    rates = (f'control_rate:={RATE}', f'publish_rate:={RATE}')
+    return start_node(module, SCENARIO, rates + params, domain_id,
+                      {'FASTRTPS_DEFAULT_PROFILES_FILE': str(DDS_PROFILE)}, subprocess.DEVNULL)
 
 
 def stop(child) -> int:
