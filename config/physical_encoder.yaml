@@ -44,7 +44,8 @@ controller:
     law: adaptive_inverse
     preset: inverse_observer    # the inverse preset with leak_zeta 0.01, branch_filter 0.2 s
     # over the preset, tuned over the realistic joint's set (`tune
-    # config/tune/realistic_joint.yaml`, trial 164 of 165; docs/actuator_sensor.md §12):
+    # config/tune/realistic_joint.yaml`, then `realistic_joint_local.yaml`: its trial 164 of 165;
+    # docs/actuator_sensor.md §12):
     alpha: 1.197                # robust gain zeta p^2 / alpha far below the preset's
     rate_va: 295.1              # NN1 learns the joint's dynamics instead
     rate_zeta: 0.2067
