@@ -15,19 +15,20 @@
 """The plant SIGKILLed and started again under a running controller, no ``~/reset``: N runs.
 
     .venv/bin/python tools/restart_runs.py [--runs 20] [--domain 110] [--no-kill]
-        [--plant NAME:=VALUE ...] [--out DIR]
+        [--scenario config/case1_valve.yaml] [--busy 2] [--plant NAME:=VALUE ...] [--out DIR]
 
 docs/actuator_sensor.md §10. Per run, in a ROS domain of its own: a recorder, the plant and the
-controller of ``config/case1_valve.yaml`` at 500 Hz (``state_timeout`` 0.3 s), each its own
-process; after ``--before`` s the plant is SIGKILLed, 1 s later started again, and the run goes
-on ``--after`` s. Everything is judged from the recorder's bag afterwards (no live listener to
-fall behind): e1 at each instant that has both the state and the controller's reference. A line
-per run: RMS of e1 in the 5 s before the kill and per 5 s from the new plant's first state, how
-long the new plant ran before the first command it applied (its first ``actuator_output``), the
-states more than 0.1 s apart after the restart (stalls), the controller's counters; pass: RMS
-of e1 within 2e-3 rad over 25-30 s after the new plant's first state; ran away: a window from 5 s
-on beyond 1 rad. Then the counts and the load average. Logs and bags stay in ``--out``.
-``--no-kill``: the control, the same runs without the kill, judged from 1 s after its instant.
+controller of the scenario file at 500 Hz (``state_timeout`` 0.3 s), each its own process, beside
+``--busy`` processes that spin on a core each (none by default); after ``--before`` s the plant
+is SIGKILLed, 1 s later started again, and the run goes on ``--after`` s. Everything is judged
+from the recorder's bag afterwards (no live listener to fall behind): e1 at each instant that
+has both the state and the controller's reference. A line per run: RMS of e1 in the 5 s before
+the kill and per 5 s from the new plant's first state, how long the new plant ran before the
+first command it applied (its first ``actuator_output``), the states more than 0.1 s apart after
+the restart (stalls), the controller's counters; pass: RMS of e1 within 2e-3 rad over 25-30 s
+after the new plant's first state; ran away: a window from 5 s on beyond 1 rad. Then the counts
+and the load average. Logs and bags stay in ``--out``. ``--no-kill``: the control, the same runs
+without the kill, judged from 1 s after its instant.
 """
 import argparse
 import os
@@ -45,6 +46,7 @@ from pm_joint_ros.ros.processes import start_node
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO = ROOT / 'config' / 'case1_valve.yaml'
+BUSY = 'while True: pass'   # a process that keeps one core busy
 RATE = 500.0           # Hz: control and state publish rate, as the SIL tests
 WINDOW = 5.0           # s per RMS window
 BY = 30.0              # s after the new plant's first state: the last window ends here
@@ -53,9 +55,10 @@ RAN_AWAY = 1.0         # rad: RMS of e1 over a window beyond which the run ran a
 STALL = 0.1            # s between two states that counts as a stall
 
 
-def start(module: str, domain: int, log: Path, *params: str) -> subprocess.Popen:
+def start(module: str, scenario: Path, domain: int, log: Path,
+          *params: str) -> subprocess.Popen:
     rates = (f'control_rate:={RATE}', f'publish_rate:={RATE}')
-    return start_node(module, SCENARIO, rates + params, domain, output=log.open('w'))
+    return start_node(module, scenario, rates + params, domain, output=log.open('w'))
 
 
 def stop(child: subprocess.Popen) -> None:
@@ -106,16 +109,18 @@ def rms_e1(states, reference, start: int, end: int):
     return (float(np.sqrt(np.mean(e1 ** 2))) if e1.size else float('nan')), e1.size
 
 
-def one_run(index: int, domain: int, out: Path, before: float, after: float,
+def one_run(index: int, scenario: Path, domain: int, out: Path, before: float, after: float,
             kill: bool = True, plant_params: Sequence[str] = ()) -> Tuple[bool, bool]:
     """One run, its line printed; whether it passed, whether it ran away."""
     folder = out / f'run_{index:02d}'
     folder.mkdir(parents=True)
     load = os.getloadavg()[0]
-    recorder = start('record', domain, folder / 'recorder.log', f"output:={folder / 'bag'}")
+    recorder = start('record', scenario, domain, folder / 'recorder.log',
+                     f"output:={folder / 'bag'}")
     time.sleep(2.0)
-    plant = start('plant', domain, folder / 'plant.log', *plant_params)
-    controller = start('controller', domain, folder / 'controller.log', 'state_timeout:=0.3')
+    plant = start('plant', scenario, domain, folder / 'plant.log', *plant_params)
+    controller = start('controller', scenario, domain, folder / 'controller.log',
+                       'state_timeout:=0.3')
     time.sleep(before)
     if kill:
         os.killpg(plant.pid, signal.SIGKILL)
@@ -123,7 +128,7 @@ def one_run(index: int, domain: int, out: Path, before: float, after: float,
     killed = time.time_ns()
     time.sleep(1.0)
     if kill:
-        plant = start('plant', domain, folder / 'plant_restarted.log', *plant_params)
+        plant = start('plant', scenario, domain, folder / 'plant_restarted.log', *plant_params)
     time.sleep(after)
     for child in (controller, plant, recorder):
         stop(child)
@@ -172,13 +177,24 @@ def main() -> int:
     parser.add_argument('--plant', nargs='*', default=[], metavar='NAME:=VALUE',
                         help="the plant's parameters beside the file's, e.g. "
                         'command_timeout:=0.05')
+    parser.add_argument('--scenario', type=Path, default=SCENARIO, help='the scenario file '
+                        f'(default: {SCENARIO.relative_to(ROOT)})')
+    parser.add_argument('--busy', type=int, default=0, help='processes that each keep a core '
+                        'busy throughout, as a loaded machine')
     parser.add_argument('--out', type=Path, default=None, help='logs and bags (default: a '
                         'new temporary folder)')
     args = parser.parse_args()
     out = args.out or Path(tempfile.mkdtemp(prefix='restart_runs_'))
-    print(f'{args.runs} runs, logs and bags in {out}', flush=True)
-    results = [one_run(i, args.domain + i, out, args.before, args.after, not args.no_kill,
-                       args.plant) for i in range(args.runs)]
+    print(f'{args.runs} runs of {args.scenario.name} beside {args.busy} busy processes, logs '
+          f'and bags in {out}', flush=True)
+    busy = [subprocess.Popen([sys.executable, '-c', BUSY]) for _ in range(args.busy)]
+    try:
+        results = [one_run(i, args.scenario, args.domain + i, out, args.before, args.after,
+                           not args.no_kill, args.plant) for i in range(args.runs)]
+    finally:
+        for child in busy:
+            child.kill()
+            child.wait()
     passed, ran_away = (sum(r[k] for r in results) for k in (0, 1))
     print(f'{passed} of {args.runs} passed (RMS e1 <= {RETRACKED:g} rad over {BY - WINDOW:g}-'
           f'{BY:g} s after the first new state), {ran_away} ran away (a 5 s window from 5 s '

@@ -33,9 +33,9 @@ starts the adaptation again (``restart_from``) and the reference from the joint'
 ``adaptation_holds``.
 
 The control law is evaluated at the state's own stamp (relative to the first state served), so
-the reference and the error refer to the instant the state was sampled. In wall-clock time the
-timer commands on every tick: from a new state, or again what the last state gave when no new
-one came (on_tick says why); under simulated time each state is served as it
+the reference and the error refer to the instant the state was sampled. In wall-clock time a
+state is served as it arrives and the timer keeps a command in every period: again what the last
+state gave when no new one came (on_tick says why); under simulated time each state is served as it
 arrives, its stamp being the instant the plant's clock stands at: that is the controller's half of
 the lockstep (the plant waits for each command), with no timer tick per step.
 """
@@ -66,9 +66,9 @@ from ..core.simulation import period_ns
 from ..core.trajectory import TrajectoryError, TrajectoryReference
 from .node_main import run_node
 from .interface import (CONTROLLER_STATE, CONTROLLER_STATE_LABELS, DIAGNOSTICS,
-                        DIAGNOSTICS_PERIOD, JOINT_STATES, JOINT_TRAJECTORY, LATEST_QOS, REFERENCE,
-                        QUIET_SUBSCRIPTION, STREAM_QOS, VOLTAGE_COMMAND, diagnostics, heard,
-                        joint_state, labelled_array, quiet_node_internals, quiet_publisher,
+                        DIAGNOSTICS_PERIOD, JOINT_STATES, JOINT_TRAJECTORY, REFERENCE,
+                        QUIET_SUBSCRIPTION, STREAM_QOS, VOLTAGE_COMMAND, control_qos, diagnostics,
+                        heard, joint_state, labelled_array, quiet_node_internals, quiet_publisher,
                         nanoseconds_of, read_joint, read_trajectory, stamp_of)
 from .parameters import declare, on_change
 
@@ -105,6 +105,8 @@ class ControllerNode(Node):
         self.latest: Optional[StampedState] = None
         self.latest_received: Optional[Time] = None   # node-clock time of the latest valid state
         self.served_ns = -1            # stamp of the last state the law was run on
+        self.served_since_tick = False      # wall time: whether a state was served this period
+        self.arrival_spacing_ns = 3 * self.period_ns // 4   # newer than this: served on arrival
         self.start_ns: Optional[int] = None
         self.stale = False
         # what the last state gave: command, stamp, reference, law output (on_tick holds it)
@@ -121,7 +123,8 @@ class ControllerNode(Node):
         self.state_msg = labelled_array(CONTROLLER_STATE_LABELS,     # its layout, built once
                                         [0.0] * len(CONTROLLER_STATE_LABELS))
         self.diagnostics_pub = quiet_publisher(self, DiagnosticArray, DIAGNOSTICS, 10)
-        self.create_subscription(JointState, JOINT_STATES, self.on_joint_states, LATEST_QOS)
+        self.create_subscription(JointState, JOINT_STATES, self.on_joint_states,
+                                 control_qos(self.sim_time))
         self.create_service(Trigger, '~/reset', self.on_reset)
         # quiet: a trajectory's publisher is told of an incompatible QoS on its own side
         self.create_subscription(JointTrajectory, JOINT_TRAJECTORY, self.on_trajectory, 10,
@@ -219,6 +222,8 @@ class ControllerNode(Node):
             self.get_logger().info('valid joint_states are back: commanding again')
         if self.sim_time and self.latest[0] > self.served_ns:
             self.serve(self.latest)
+        elif not self.sim_time and self.latest[0] - self.served_ns >= self.arrival_spacing_ns:
+            self.serve(self.latest)     # as it arrives: no wait for the tick's phase
 
     def _judge(self, verdict: Verdict, stamp_ns: int) -> None:
         """Start the adaptation again on a new stream; say when it is held and resumed."""
@@ -258,16 +263,21 @@ class ControllerNode(Node):
             f"({self.counters['adaptation_restarts']} so far)", throttle_duration_sec=WARN_EVERY)
 
     def on_tick(self) -> None:
-        """Wall-clock time: a command on every tick.
+        """Wall-clock time: a command in every period.
 
-        A state not served yet is served (the law runs on it, at its stamp). When no new state
-        came since the last tick, the law does not run again on the one it has used: it would
-        adapt twice on one measurement and pair a stale state with a newer reference (on
-        physical.yaml that chattered at 2000 V/s). The tick re-publishes what the last state
-        gave instead, so the valve gets a command every period: a zero-order hold of the
-        controller's output, as a sampled controller behind a slower sensor holds it.
+        A state is served as it arrives (on_joint_states) when it is at least 3/4 of a period
+        newer than the last one served, so the command does not wait for the tick's phase
+        against the plant's (up to a period: case1_valve's tuned loop, offline, went from
+        7.8e-5 to 1.5e-3 rad with one period of delay at 500 Hz). A state left unserved (a
+        plant publishing faster than the control rate) is served here. When no new state came
+        in the period, the law does not run again on the one it has used: it would adapt twice
+        on one measurement and pair a stale state with a newer reference (on physical.yaml
+        that chattered at 2000 V/s). The tick re-publishes what the last state gave instead, so
+        the valve gets a command every period: a zero-order hold of the controller's output,
+        as a sampled controller behind a slower sensor holds it.
         """
-        if self._state_timed_out() or self.latest is None:
+        served_in_period, self.served_since_tick = self.served_since_tick, False
+        if self._state_timed_out() or self.latest is None or served_in_period:
             return
         if self.latest[0] > self.served_ns:
             self.serve(self.latest)
@@ -296,6 +306,7 @@ class ControllerNode(Node):
         if self.start_ns is None:
             self.start_ns = 0 if self.sim_time else stamp_ns
         self.served_ns = stamp_ns
+        self.served_since_tick = True
         t = (stamp_ns - self.start_ns) / 1e9
         if self.rejoin:       # a restarted plant is at rest (0) when no velocity is measured
             self.rejoin = False

@@ -52,13 +52,26 @@ CONTROLLER_STATE_LABELS = ('e1', 'e2', 'r', 'u_dc', 'u_dl', 'u_dr', 'g_hat', 'ze
 STREAM_QOS = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
 # What a control loop reads: only the newest message matters, a backlog would be a delay.
 LATEST_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
+# The same on a wall clock, best effort: a reliable reader that dies unannounced (SIGKILL) stays
+# matched for its DDS lease (20 s) and leaves its writer holding every message since,
+# unacknowledged; a new reliable reader of that writer then got nothing for 5-8 s, and the
+# writer's publish blocked 0.2 s when the lease ran out (docs/actuator_sensor.md §10). A best
+# effort reader holds back no writer, and a lost message is one period of the previous command
+# or state, as a late one is. In lockstep every message is a step, so reliable there.
+LATEST_BEST_EFFORT_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+
 # No QoS event handlers on the nodes' publishers: each one is two more entities in every wait of
 # the executor (what that costs the lockstep: docs/benchmarks.md), and a subscriber asking for an
 # incompatible QoS is told so on its own side. The nodes' subscriptions keep theirs, so that a
-# publisher offering too little (e.g. best effort) is reported by the node that misses it.
+# publisher offering too little (best effort, in lockstep) is reported by the node that misses it.
 QUIET_PUBLISHER = PublisherEventCallbacks(use_default_callbacks=False)
 # The same for the listeners inside `sil` (monitor), which choose their QoS to match.
 QUIET_SUBSCRIPTION = SubscriptionEventCallbacks(use_default_callbacks=False)
+
+
+def control_qos(lockstep: bool) -> QoSProfile:
+    """The QoS of a control loop's input: reliable in lockstep, best effort on a wall clock."""
+    return LATEST_QOS if lockstep else LATEST_BEST_EFFORT_QOS
 
 
 def quiet_publisher(node: Node, msg_type: type, topic: str, qos) -> Publisher:

@@ -43,8 +43,8 @@ from ..core.parameters import (CONTROLLER_PARAMETERS, PLANT_PARAMETERS, build_pl
 from ..core.sensor import Sensor
 from ..core.simulation import period_ns
 from .interface import (ACTUATOR_OUTPUT, CLOCK, DIAGNOSTICS, DIAGNOSTICS_PERIOD, JOINT_STATES,
-                        LATEST_QOS, STREAM_QOS, TRUE_JOINT_STATES, VOLTAGE_COMMAND, diagnostics,
-                        heard, joint_state, quiet_node_internals, quiet_publisher,
+                        STREAM_QOS, TRUE_JOINT_STATES, VOLTAGE_COMMAND, control_qos,
+                        diagnostics, heard, joint_state, quiet_node_internals, quiet_publisher,
                         stamp_of)
 from .node_main import run_node
 from .parameters import declare, on_change
@@ -87,7 +87,8 @@ class PlantNode(Node):
         self.truth_pub = None if self.setup.sensor.exact else \
             quiet_publisher(self, JointState, TRUE_JOINT_STATES, STREAM_QOS)
         self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics, clock=self.steady)
-        self.create_subscription(Float64, VOLTAGE_COMMAND, self.on_command, LATEST_QOS)
+        self.create_subscription(Float64, VOLTAGE_COMMAND, self.on_command,
+                                 control_qos(self.sim_mode))
         on_change(self, PLANT_PARAMETERS, self.values, check=build_plant,
                   apply=self._apply_parameters)
         if self.sim_mode:

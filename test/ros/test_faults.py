@@ -30,7 +30,7 @@ from pm_joint_ros.ros.controller import ControllerNode
 from pm_joint_ros.core.control_law import ControlLaw
 from pm_joint_ros.core.reference import ReferenceSample
 from pm_joint_ros.core.safeguard import SafeguardedController
-from pm_joint_ros.ros.interface import LATEST_QOS, VOLTAGE_COMMAND, joint_state
+from pm_joint_ros.ros.interface import VOLTAGE_COMMAND, control_qos, joint_state
 from pm_joint_ros.ros.plant import PlantNode
 from pm_joint_ros.ros.spinning import shut_down, spin_until
 
@@ -243,7 +243,8 @@ def test_the_weights_stay_as_they_are_while_the_plant_does_not_hear_the_controll
             held, holds = law.snapshot(), controller.counters['adaptation_holds']
             assert serves(2.0)                          # commanding a joint at 0 V, 2 s
             assert plant.timed_out and same_adaptive_state(law.snapshot(), held)
-            plant.create_subscription(Float64, VOLTAGE_COMMAND, plant.on_command, LATEST_QOS)
+            plant.create_subscription(Float64, VOLTAGE_COMMAND, plant.on_command,
+                                      control_qos(lockstep=False))
             assert spin_until(executor, lambda: controller.adapting)
             assert serves(0.2) and not same_adaptive_state(law.snapshot(), held)
             assert controller.counters['adaptation_holds'] == holds

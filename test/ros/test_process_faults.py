@@ -20,9 +20,8 @@ a pole at +0.78 1/s in Case 1), so on the plant's safe 0 V their joint drifts aw
 while no controller runs, and how far it gets depends on how long a new one takes to start.
 A recorder runs beside them throughout; its bag must show the run through the fault, and hold
 every state the watcher (a listener in another process) received while the recorder knew the
-plant. The node processes run with config/fastdds.xml, the Fast DDS profile for nodes that are
-killed and started again (a 5 s lease): with Fast DDS's 20 s one a new node went unheard by its
-peers for 20-30 s in one restart of five, once more than 60 s (docs/design.md §8).
+plant. The node processes run with Fast DDS's defaults (its 20 s lease): a node started again is
+heard at once, the nodes' control inputs being best effort on a wall clock (docs/design.md §8).
 """
 import os
 import signal
@@ -34,7 +33,7 @@ from collections import defaultdict
 
 import numpy as np
 import pytest
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray
 from mcap.exceptions import EndOfFile
 from mcap.records import Channel, Message
 from mcap.stream_reader import StreamReader
@@ -44,7 +43,6 @@ from rclpy.time import Time
 from rosbags.rosbag2 import Reader
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
-from std_srvs.srv import Trigger
 
 from pm_joint_ros.ros.monitor import SilMonitor
 from pm_joint_ros.ros.processes import start_node
@@ -54,7 +52,6 @@ from ros_harness import counters_of, ros_context
 from scenario_runs import CONFIG
 
 SCENARIO = CONFIG / 'physical.yaml'
-DDS_PROFILE = CONFIG / 'fastdds.xml'
 RATE = 500.0        # Hz: control and state publish rate, a lighter load than 1 kHz on 2 cores
 DELIVERY = 30.0    # s: the longest the recorder is given to catch up with the watcher
 TRACKING = 0.01     # rad: RMS of e1 over 1 s that counts as tracking (offline at 500 Hz: 6.6e-4)
@@ -62,8 +59,7 @@ TRACKING = 0.01     # rad: RMS of e1 over 1 s that counts as tracking (offline a
 
 def start(module, domain_id, *params):
     rates = (f'control_rate:={RATE}', f'publish_rate:={RATE}')
-    return start_node(module, SCENARIO, rates + params, domain_id,
-                      {'FASTRTPS_DEFAULT_PROFILES_FILE': str(DDS_PROFILE)}, subprocess.DEVNULL)
+    return start_node(module, SCENARIO, rates + params, domain_id, output=subprocess.DEVNULL)
 
 
 def stop(child) -> int:
@@ -142,19 +138,16 @@ def kill(child):
 
 
 class Watcher(SilMonitor):
-    """The run monitor, plus the latest diagnostics of each node and the controller's reset."""
+    """The run monitor, plus the latest diagnostics' counters of each node."""
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.counters = {}
-        self.levels = {}        # node -> level of its latest diagnostics
         self.create_subscription(DiagnosticArray, 'diagnostics', self.on_diagnostics, 100)
-        self.reset_client = self.create_client(Trigger, 'controller/reset')
 
     def on_diagnostics(self, msg):
         node = msg.status[0].name.split(': ')[-1]
         self.counters[node] = counters_of(msg)
-        self.levels[node] = msg.status[0].level
 
     def counter(self, node, key):
         return self.counters.get(node, {}).get(key, 0)
@@ -296,8 +289,8 @@ def kill_and_see_it_timed_out(watcher, executor, child, node, counter):
     return timeouts, killed
 
 
-def judge_the_restarted_run(watcher, executor):
-    """Once the restarted node commands, it must track on its own instants.
+def judge_the_restarted_run(watcher, executor, within=120.0):
+    """Once the restarted node commands, it must track on its own instants within ``within`` s.
 
     Then a few seconds more (1000 commands) for the recorder before its bag is closed.
     """
@@ -305,7 +298,7 @@ def judge_the_restarted_run(watcher, executor):
     assert spin_until(executor, lambda: len(watcher.samples.commands) > commands + 100)
     for kept in (watcher.samples.references, watcher.samples.commands, watcher.samples.outputs):
         kept.clear()
-    assert spin_until(executor, throttled(watcher.tracking), timeout=120), watcher.judged
+    assert spin_until(executor, throttled(watcher.tracking), timeout=within), watcher.judged
     more = len(watcher.samples.commands) + 1000
     assert spin_until(executor, lambda: len(watcher.samples.commands) > more)
 
@@ -336,15 +329,7 @@ def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(watche
     assert last_counters(bag['/diagnostics'], 'plant')['command_timeouts'] >= timeouts + 1
 
 
-def reset_controller(watcher, executor):
-    """Call the controller's ~/reset, as a user does once the plant is a new one."""
-    assert watcher.reset_client.wait_for_service(timeout_sec=30)
-    future = watcher.reset_client.call_async(Trigger.Request())
-    assert spin_until(executor, future.done)
-    assert future.result().success
-
-
-def test_killed_plant_stops_the_controller_and_after_a_reset_a_new_plant_tracks(
+def test_killed_plant_stops_the_controller_and_a_new_plant_is_tracked_without_a_reset(
         watched, domain_id):
     watcher, executor, children, close_bag, hears_both = watched
     plant = start('plant', domain_id)
@@ -357,20 +342,13 @@ def test_killed_plant_stops_the_controller_and_after_a_reset_a_new_plant_tracks(
     assert spin_until(executor, lambda: watcher.samples.commands[-1] == 0.0)
     assert controller.poll() is None
     restarted = time.time_ns()
-    watcher.levels.pop('plant', None)
     children.append(start('plant', domain_id))
-    # The new plant hears the running controller only once DDS has matched its subscription to
-    # that publisher (up to 9.9 s after its start with the 5 s lease, beside a busy process),
-    # while the controller may have got the new states at once (docs/design.md §8). So: wait
-    # until the plant reports commands, then set the adapted state back, as after any change of
-    # plant.
-    assert spin_until(executor, lambda: watcher.levels.get('plant') == DiagnosticStatus.OK,
-                      timeout=60)
-    reset_controller(watcher, executor)
-    judge_the_restarted_run(watcher, executor)
+    # no ~/reset: the controller starts its adaptation again on the new stream by itself
+    judge_the_restarted_run(watcher, executor, within=30.0)
     bag = close_bag()
     assert between(stamps(bag['/joint_states']), 0, killed) > 100
     assert 0.0 in [msg.data for _, msg in bag['/voltage_command']]     # the one 0 V command
     assert between(stamps(bag['/joint_states']), restarted) > 100     # the new plant's
     assert missing_states(watcher, bag, [(0, killed), (restarted, np.inf)]) == []
     assert last_counters(bag['/diagnostics'], 'controller')['state_timeouts'] >= timeouts + 1
+    assert last_counters(bag['/diagnostics'], 'controller')['adaptation_restarts'] == 1
