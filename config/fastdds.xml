@@ -1,10 +1,12 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  Fast DDS participant profile for nodes that may be killed and started again
-  (docs/design.md §8): each participant announces a lease of 5 s instead of Fast DDS's 20 s,
-  so its peers drop a SIGKILLed process 5 s after its last announcement. With the 20 s lease a
-  restarted plant was heard 19.9-30.3 s after it started in 5 of 25 restarts; with this one
-  within 9.9 s in all 25. Use it with
+  Fast DDS participant profile for processes with reliable readers that may be killed and
+  started again, a recorder say (docs/design.md §8): each participant announces a lease of 5 s
+  instead of Fast DDS's 20 s, so its peers drop a SIGKILLed process 5 s after its last
+  announcement. Until then a dead reliable reader holds each writer it read: the writer keeps
+  every message for it, a new reliable reader of that writer waits for them to go (5-9.6 s
+  measured), and the writer's publish blocks once when they go. The plant and controller do not
+  need it (their control inputs are best effort on a wall clock). Use it with
       export FASTRTPS_DEFAULT_PROFILES_FILE=$PWD/config/fastdds.xml
   Only the lease and its announcement period change; QoS stay those the nodes ask for.
 -->

@@ -19,16 +19,16 @@
 
 docs/actuator_sensor.md §10. Per run, in a ROS domain of its own: a recorder, the plant and the
 controller of the scenario file at 500 Hz (``state_timeout`` 0.3 s), each its own process, beside
-``--busy`` processes that spin on a core each (none by default); after ``--before`` s the plant
-is SIGKILLed, 1 s later started again, and the run goes on ``--after`` s. Everything is judged
-from the recorder's bag afterwards (no live listener to fall behind): e1 at each instant that
-has both the state and the controller's reference. A line per run: RMS of e1 in the 5 s before
-the kill and per 5 s from the new plant's first state, how long the new plant ran before the
-first command it applied (its first ``actuator_output``), the states more than 0.1 s apart after
-the restart (stalls), the controller's counters; pass: RMS of e1 within 2e-3 rad over 25-30 s
-after the new plant's first state; ran away: a window from 5 s on beyond 1 rad. Then the counts
-and the load average. Logs and bags stay in ``--out``. ``--no-kill``: the control, the same runs
-without the kill, judged from 1 s after its instant.
+``--busy`` processes that spin on a core each (none by default); after ``--before`` s the plant is
+SIGKILLed, 1 s later started again, and the run goes on ``--after`` s. Everything is judged from
+the recorder's bag afterwards (no live listener to fall behind): e1 at each instant that has both
+the state (the true one where the plant publishes it) and the controller's reference. A line per
+run: RMS of e1 in the 5 s before the kill and per 5 s from the new plant's first state, how long
+the new plant ran before the first command it applied (its first ``actuator_output``), the states
+more than 0.1 s apart after the restart (stalls), the controller's counters; pass: RMS of e1 within
+2e-3 rad over 25-30 s after the new plant's first state; ran away: a window from 5 s on beyond 1
+rad. Then the counts and the load average. Logs and bags stay in ``--out``.
+``--no-kill``: the control, the same runs without the kill, judged from 1 s after its instant.
 """
 import argparse
 import os
@@ -74,19 +74,23 @@ def stop(child: subprocess.Popen) -> None:
 def read_bag(bag: Path):
     """A bag's states, references, actuator_output times and the controller's last counters.
 
-    States as (receive ns, stamp ns, position); references as stamp -> theta_d.
+    States as (receive ns, stamp ns, position): the true position where the plant published it
+    (``true_joint_states``, a scenario whose sensor is not exact: ``joint_states`` is its
+    measurement then, late and quantized), else the measured one. References as stamp ->
+    theta_d.
     """
     from rclpy.serialization import deserialize_message
     from rclpy.time import Time
     from rosbags.rosbag2 import Reader
 
-    from pm_joint_ros.ros.interface import DIAGNOSTICS
+    from pm_joint_ros.ros.interface import DIAGNOSTICS, TRUE_JOINT_STATES
     from pm_joint_ros.ros.recorder import RECORDED_TYPES
-    states, reference, outputs, counters = [], {}, [], {}
+    states, truth, reference, outputs, counters = [], {}, {}, [], {}
     with Reader(bag) as reader:
         for connection, received, data in reader.messages():
             name = connection.topic.rsplit('/', 1)[-1]
-            if name not in ('joint_states', 'reference', 'actuator_output', DIAGNOSTICS):
+            if name not in ('joint_states', TRUE_JOINT_STATES, 'reference', 'actuator_output',
+                            DIAGNOSTICS):
                 continue
             msg = deserialize_message(bytes(data), RECORDED_TYPES[name])
             if name == 'actuator_output':
@@ -99,8 +103,13 @@ def read_bag(bag: Path):
                 stamp = Time.from_msg(msg.header.stamp).nanoseconds
                 if name == 'joint_states':
                     states.append((received, stamp, msg.position[0]))
+                elif name == TRUE_JOINT_STATES:
+                    truth[stamp] = msg.position[0]
                 else:
                     reference[stamp] = msg.position[0]
+    if truth:
+        states = [(received, stamp, truth[stamp]) for received, stamp, _ in states
+                  if stamp in truth]
     return states, reference, np.array(outputs), counters
 
 

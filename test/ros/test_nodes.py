@@ -20,6 +20,7 @@ import sys
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
+from rclpy.qos import ReliabilityPolicy
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
@@ -174,6 +175,26 @@ def test_the_nodes_keep_qos_event_handlers_only_on_the_inputs_they_serve(domain_
             served, = [s for s in node.subscriptions if s.topic_name == topic]
             assert len(served.event_handlers) == 2
             assert list(node.waitables) == served.event_handlers
+
+
+@pytest.mark.parametrize('lockstep, reliability', [
+    (True, ReliabilityPolicy.RELIABLE), (False, ReliabilityPolicy.BEST_EFFORT)])
+def test_the_control_inputs_are_best_effort_on_a_wall_clock_and_reliable_in_lockstep(
+        domain_id, lockstep, reliability):
+    """A SIGKILLed reliable reader holds its writer for the DDS lease (docs/design.md §8)."""
+    with ros_context(domain_id, CASE1) as context:
+        plant = PlantNode(context=context, parameter_overrides=[
+            Parameter('time_mode', value='sim' if lockstep else 'wall')])
+        controller = ControllerNode(context=context, parameter_overrides=[
+            Parameter('use_sim_time', value=lockstep)])
+        try:
+            for node, topic in ((plant, 'voltage_command'), (controller, 'joint_states')):
+                info, = [i for i in node.get_subscriptions_info_by_topic(topic)
+                         if i.node_name == node.get_name()]
+                assert info.qos_profile.reliability == reliability
+        finally:
+            for node in (plant, controller):
+                node.destroy_node()
 
 
 def test_a_listener_that_comes_mid_run_gets_reference_and_controller_state(domain_id):
