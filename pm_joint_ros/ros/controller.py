@@ -16,14 +16,14 @@
 
     controller --ros-args --params-file config/case1_deadzone.yaml [-p use_sim_time:=true]
 
-Serves the latest ``joint_states`` (on a timer at ``control_rate`` in wall-clock time; as each
-state arrives under ``use_sim_time``, see below); publishes ``voltage_command``, ``reference``, the
-labelled ``controller_state`` (these two only while someone subscribes) and, once a second,
-``diagnostics`` with its counters. Gains change with ``ros2 param set``; ``~/reset``
-(std_srvs/Trigger) puts the adaptive weights back to their initial values. A
-``trajectory_msgs/JointTrajectory`` on ``~/joint_trajectory`` (joint ``pm_joint``) replaces the
-reference from its header stamp on (0: from when it arrives), as joint_trajectory_controller takes
-it (``core/trajectory.py``); a refused one leaves it as it is.
+Serves the latest ``joint_states`` (as it arrives, at most once in each period of a timer at
+``control_rate`` in wall-clock time; as each state arrives under ``use_sim_time``, see below);
+publishes ``voltage_command``, ``reference``, the labelled ``controller_state`` (these two only
+while someone subscribes) and, once a second, ``diagnostics`` with its counters. Gains change with
+``ros2 param set``; ``~/reset`` (std_srvs/Trigger) puts the adaptive weights back to their initial
+values. A ``trajectory_msgs/JointTrajectory`` on ``~/joint_trajectory`` (joint ``pm_joint``)
+replaces the reference from its header stamp on (0: from when it arrives), as
+joint_trajectory_controller takes it (``core/trajectory.py``); a refused one leaves it as it is.
 
 The law adapts only on a closed loop (``core/closed_loop_watch.py``): it commands but learns
 nothing while no subscription is matched on ``voltage_command`` or a restarted plant does not
@@ -105,7 +105,7 @@ class ControllerNode(Node):
         self.latest: Optional[StampedState] = None
         self.latest_received: Optional[Time] = None   # node-clock time of the latest valid state
         self.served_ns = -1            # stamp of the last state the law was run on
-        self.served_since_tick = False      # wall time: whether a state was served this period
+        self.served_on_arrival = False      # wall time: a state was, since the last tick
         self.arrival_spacing_ns = 3 * self.period_ns // 4   # newer than this: served on arrival
         self.start_ns: Optional[int] = None
         self.stale = False
@@ -222,8 +222,10 @@ class ControllerNode(Node):
             self.get_logger().info('valid joint_states are back: commanding again')
         if self.sim_time and self.latest[0] > self.served_ns:
             self.serve(self.latest)
-        elif not self.sim_time and self.latest[0] - self.served_ns >= self.arrival_spacing_ns:
+        elif not self.sim_time and not self.served_on_arrival and \
+                self.latest[0] - self.served_ns >= self.arrival_spacing_ns:
             self.serve(self.latest)     # as it arrives: no wait for the tick's phase
+            self.served_on_arrival = True
 
     def _judge(self, verdict: Verdict, stamp_ns: int) -> None:
         """Start the adaptation again on a new stream; say when it is held and resumed."""
@@ -265,19 +267,20 @@ class ControllerNode(Node):
     def on_tick(self) -> None:
         """Wall-clock time: a command in every period.
 
-        A state is served as it arrives (on_joint_states) when it is at least 3/4 of a period
-        newer than the last one served, so the command does not wait for the tick's phase
-        against the plant's (up to a period: case1_valve's tuned loop, offline, went from
-        7.8e-5 to 1.5e-3 rad with one period of delay at 500 Hz). A state left unserved (a
-        plant publishing faster than the control rate) is served here. When no new state came
-        in the period, the law does not run again on the one it has used: it would adapt twice
-        on one measurement and pair a stale state with a newer reference (on physical.yaml
-        that chattered at 2000 V/s). The tick re-publishes what the last state gave instead, so
-        the valve gets a command every period: a zero-order hold of the controller's output,
-        as a sampled controller behind a slower sensor holds it.
+        A state is served as it arrives (on_joint_states) when it is at least 3/4 of a period newer
+        than the last one served and none was served so since the last tick, so the command does
+        not wait for the tick's phase against the plant's (up to a period: case1_valve's tuned
+        loop, offline, went from 7.8e-5 to 1.5e-3 rad with one period of delay at 500 Hz), and the
+        law runs at most once a period. A state left unserved (a plant publishing faster than the
+        control rate, or two states in one period) is served here. When no new state came in the
+        period, the law does not run again on the one it has used: it would adapt twice on one
+        measurement and pair a stale state with a newer reference (on physical.yaml that chattered
+        at 2000 V/s). The tick re-publishes what the last state gave instead, so the valve gets a
+        command every period: a zero-order hold of the controller's output, as a sampled controller
+        behind a slower sensor holds it.
         """
-        served_in_period, self.served_since_tick = self.served_since_tick, False
-        if self._state_timed_out() or self.latest is None or served_in_period:
+        arrived, self.served_on_arrival = self.served_on_arrival, False
+        if self._state_timed_out() or self.latest is None or arrived:
             return
         if self.latest[0] > self.served_ns:
             self.serve(self.latest)
@@ -306,7 +309,6 @@ class ControllerNode(Node):
         if self.start_ns is None:
             self.start_ns = 0 if self.sim_time else stamp_ns
         self.served_ns = stamp_ns
-        self.served_since_tick = True
         t = (stamp_ns - self.start_ns) / 1e9
         if self.rejoin:       # a restarted plant is at rest (0) when no velocity is measured
             self.rejoin = False

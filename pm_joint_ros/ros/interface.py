@@ -54,12 +54,11 @@ STREAM_QOS = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
 LATEST_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
 # The same on a wall clock, best effort: a reliable reader that dies unannounced (SIGKILL) stays
 # matched for its DDS lease (20 s) and leaves its writer holding every message since,
-# unacknowledged; a new reliable reader of that writer then got nothing for 5-8 s, and the
-# writer's publish blocked 0.2 s when the lease ran out (docs/actuator_sensor.md §10). A best
-# effort reader holds back no writer, and a lost message is one period of the previous command
-# or state, as a late one is. In lockstep every message is a step, so reliable there.
+# unacknowledged; a new reliable reader of that writer then got nothing for 5-9.6 s, and the
+# writer's publish blocked 0.2-0.33 s when the lease ran out (docs/design.md §8). A best effort
+# reader holds back no writer, and a lost message is one period of the previous command or
+# state, as a late one is. In lockstep every message is a step, so reliable there.
 LATEST_BEST_EFFORT_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
-
 # No QoS event handlers on the nodes' publishers: each one is two more entities in every wait of
 # the executor (what that costs the lockstep: docs/benchmarks.md), and a subscriber asking for an
 # incompatible QoS is told so on its own side. The nodes' subscriptions keep theirs, so that a

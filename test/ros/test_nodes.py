@@ -18,6 +18,7 @@ import subprocess
 import sys
 
 import pytest
+import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import ReliabilityPolicy
@@ -29,7 +30,8 @@ from std_srvs.srv import Trigger
 from pm_joint_ros.core.parameter_fields import parameters_markdown
 from pm_joint_ros.ros.controller import ControllerNode
 from pm_joint_ros.core.parameters import CONTROLLER_PARAMETERS, PLANT_PARAMETERS
-from pm_joint_ros.ros.interface import CONTROLLER_STATE_LABELS, nanoseconds_of, stamp_of
+from pm_joint_ros.ros.interface import (CONTROLLER_STATE_LABELS, STREAM_QOS, joint_state,
+                                        nanoseconds_of, stamp_of)
 from pm_joint_ros.ros.parameter_list import NODE_PARAMETER_CLASSES
 from pm_joint_ros.ros.plant import PlantNode
 from pm_joint_ros.ros.spinning import shut_down, spin_until
@@ -195,6 +197,52 @@ def test_the_control_inputs_are_best_effort_on_a_wall_clock_and_reliable_in_lock
         finally:
             for node in (plant, controller):
                 node.destroy_node()
+
+
+def test_on_a_wall_clock_a_state_is_served_as_it_arrives_and_at_most_once_a_period(domain_id):
+    """500 Hz: a state 2 ms after the last is served on arrival, one 1 ms after it at the tick.
+
+    The controller is not spun: its callbacks are called in order, a listener counts what it
+    publishes.
+    """
+    with ros_context(domain_id, CASE1) as context:
+        controller = ControllerNode(context=context, parameter_overrides=[
+            Parameter('control_rate', value=500.0)])
+        listener = rclpy.create_node('listener', context=context)
+        commands = []
+        listener.create_subscription(Float64, 'voltage_command', commands.append, STREAM_QOS)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(listener)
+
+        def arrives(us):
+            controller.on_joint_states(joint_state(stamp_of(t0 + us * 1000), 1.0, 0.0, 0.0))
+
+        def published(count):
+            return spin_until(executor, lambda: len(commands) >= count) and \
+                len(commands) == count
+        try:
+            assert spin_until(executor, lambda: controller.command_pub.get_subscription_count())
+            t0 = controller.get_clock().now().nanoseconds
+            arrives(0)
+            assert controller.served_ns == t0 and published(1)          # before any tick
+            arrives(1000)                                   # 1 ms: under 3/4 of the period
+            controller.on_tick()                            # the period had its state
+            assert controller.served_ns == t0
+            controller.on_tick()                            # served at the next tick
+            assert controller.served_ns == t0 + 1_000_000 and published(2)
+            controller.on_tick()                            # a period with no new state: held
+            assert published(3) and commands[2].data == commands[1].data
+            arrives(3000)                                   # 2 ms after the last served
+            assert controller.served_ns == t0 + 3_000_000 and published(4)
+            arrives(4600)                                   # 1.6 ms on, but the same period
+            controller.on_tick()
+            assert controller.served_ns == t0 + 3_000_000
+            controller.on_tick()
+            assert controller.served_ns == t0 + 4_600_000 and published(5)
+            assert not spin_until(executor, lambda: len(commands) > 5, timeout=0.5)
+        finally:
+            shut_down(executor, [listener])
+            controller.destroy_node()
 
 
 def test_a_listener_that_comes_mid_run_gets_reference_and_controller_state(domain_id):

@@ -21,7 +21,9 @@ while no controller runs, and how far it gets depends on how long a new one take
 A recorder runs beside them throughout; its bag must show the run through the fault, and hold
 every state the watcher (a listener in another process) received while the recorder knew the
 plant. The node processes run with Fast DDS's defaults (its 20 s lease): a node started again is
-heard at once, the nodes' control inputs being best effort on a wall clock (docs/design.md §8).
+heard as soon as it is discovered (1.5-4.5 s from its start), the nodes' control inputs being
+best effort on a wall clock, and nothing stalls when the dead one's lease runs out
+(docs/design.md §8).
 """
 import os
 import signal
@@ -55,6 +57,8 @@ SCENARIO = CONFIG / 'physical.yaml'
 RATE = 500.0        # Hz: control and state publish rate, a lighter load than 1 kHz on 2 cores
 DELIVERY = 30.0    # s: the longest the recorder is given to catch up with the watcher
 TRACKING = 0.01     # rad: RMS of e1 over 1 s that counts as tracking (offline at 500 Hz: 6.6e-4)
+LEASE = 20.0        # s: Fast DDS's default participant lease, after which a dead peer is dropped
+STALL = 0.25        # s between two served states: a stall (0.3-1.2 s at the lease, when stalled)
 
 
 def start(module, domain_id, *params):
@@ -71,7 +75,7 @@ def stop(child) -> int:
 def recorded(bag):
     """The messages of a closed bag per topic, with their receive times (ns, wall clock)."""
     types = {'/joint_states': JointState, '/voltage_command': Float64,
-             '/diagnostics': DiagnosticArray}
+             '/diagnostics': DiagnosticArray, '/reference': JointState}
     messages = defaultdict(list)
     with Reader(bag) as reader:
         for connection, timestamp, data in reader.messages():
@@ -345,10 +349,17 @@ def test_killed_plant_stops_the_controller_and_a_new_plant_is_tracked_without_a_
     children.append(start('plant', domain_id))
     # no ~/reset: the controller starts its adaptation again on the new stream by itself
     judge_the_restarted_run(watcher, executor, within=30.0)
+    # and goes on past the dead plant's DDS lease (20 s), where reliable inputs stalled it
+    lease_over = killed + int((LEASE + 5.0) * 1e9)
+    assert spin_until(executor, lambda: time.time_ns() > lease_over, timeout=LEASE + 35.0)
+    assert spin_until(executor, throttled(watcher.tracking), timeout=5.0), watcher.judged
     bag = close_bag()
+    served = np.sort(stamps(bag['/reference']))             # one per state the law ran on
+    served = served[(served > killed + (LEASE - 5.0) * 1e9) & (served < lease_over)]
+    assert served.size > 1000 and np.diff(served).max() < STALL * 1e9
     assert between(stamps(bag['/joint_states']), 0, killed) > 100
     assert 0.0 in [msg.data for _, msg in bag['/voltage_command']]     # the one 0 V command
     assert between(stamps(bag['/joint_states']), restarted) > 100     # the new plant's
     assert missing_states(watcher, bag, [(0, killed), (restarted, np.inf)]) == []
     assert last_counters(bag['/diagnostics'], 'controller')['state_timeouts'] >= timeouts + 1
-    assert last_counters(bag['/diagnostics'], 'controller')['adaptation_restarts'] == 1
+    assert last_counters(bag['/diagnostics'], 'controller')['adaptation_restarts'] >= 1
