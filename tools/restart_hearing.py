@@ -55,8 +55,8 @@ def main() -> int:
         {'FASTRTPS_DEFAULT_PROFILES_FILE': str(options.profile.resolve())}
 
     def start(module: str, *params: str) -> subprocess.Popen:
-        return start_node(module, SCENARIO, (f'control_rate:={RATE}', f'publish_rate:={RATE}')
-                          + params, options.domain, env, subprocess.DEVNULL)
+        return start_node(module, SCENARIO, params, options.domain, env, subprocess.DEVNULL,
+                          rate=RATE)
 
     os.environ['ROS_DOMAIN_ID'] = str(options.domain)
     rclpy.init()

@@ -57,8 +57,7 @@ STALL = 0.1            # s between two states that counts as a stall
 
 def start(module: str, scenario: Path, domain: int, log: Path,
           *params: str) -> subprocess.Popen:
-    rates = (f'control_rate:={RATE}', f'publish_rate:={RATE}')
-    return start_node(module, scenario, rates + params, domain, output=log.open('w'))
+    return start_node(module, scenario, params, domain, output=log.open('w'), rate=RATE)
 
 
 def stop(child: subprocess.Popen) -> None:

@@ -268,16 +268,16 @@ class ControllerNode(Node):
         """Wall-clock time: a command in every period.
 
         A state is served as it arrives (on_joint_states) when it is at least 3/4 of a period newer
-        than the last one served and none was served so since the last tick, so the command does
-        not wait for the tick's phase against the plant's (up to a period: case1_valve's tuned
-        loop, offline, went from 7.8e-5 to 1.5e-3 rad with one period of delay at 500 Hz), and the
-        law runs at most once a period. A state left unserved (a plant publishing faster than the
-        control rate, or two states in one period) is served here. When no new state came in the
-        period, the law does not run again on the one it has used: it would adapt twice on one
-        measurement and pair a stale state with a newer reference (on physical.yaml that chattered
-        at 2000 V/s). The tick re-publishes what the last state gave instead, so the valve gets a
-        command every period: a zero-order hold of the controller's output, as a sampled controller
-        behind a slower sensor holds it.
+        than the last one served and no other was served on arrival since the last tick, so the
+        command does not wait for the tick's phase against the plant's (up to a period:
+        case1_valve's tuned loop, offline, went from 7.8e-5 to 1.5e-3 rad with one period of delay
+        at 500 Hz), and the law runs at most once a period. A state left unserved (a plant
+        publishing faster than the control rate, or two states in one period) is served here. When
+        no new state came in the period, the law does not run again on the one it has used: it
+        would adapt twice on one measurement and pair a stale state with a newer reference (on
+        physical.yaml that chattered at 2000 V/s). The tick re-publishes what the last state gave
+        instead, so the valve gets a command every period: a zero-order hold of the controller's
+        output, as a sampled controller behind a slower sensor holds it.
         """
         arrived, self.served_on_arrival = self.served_on_arrival, False
         if self._state_timed_out() or self.latest is None or arrived:

@@ -47,15 +47,18 @@ EXECUTORS = {'single': SingleThreadedExecutor, 'events': EventsExecutor}
 
 def start_node(name: str, scenario_file: Path, overrides: Sequence[Union[Parameter, str]] = (),
                domain_id: Optional[int] = None, env: Optional[Mapping[str, str]] = None,
-               output: Optional[IO] = None) -> subprocess.Popen:
+               output: Optional[IO] = None, rate: Optional[float] = None) -> subprocess.Popen:
     """Start a node as its own process (``python -m pm_joint_ros.NAME``), in its own group.
 
     ``overrides``: Parameters, or ``name:=value`` strings as ``-p`` takes them; ``env``: variables
     set for the node on top of this process's; ``output``: where its stdout and stderr go (this
-    process's if None; ``subprocess.DEVNULL`` for nowhere).
+    process's if None; ``subprocess.DEVNULL`` for nowhere); ``rate``: ``control_rate`` and
+    ``publish_rate`` in Hz, before the overrides.
     """
     args = [sys.executable, '-m', f'pm_joint_ros.{name}', '--ros-args', '--params-file',
             str(scenario_file)]
+    if rate is not None:
+        overrides = (f'control_rate:={rate}', f'publish_rate:={rate}', *overrides)
     for p in overrides:
         if isinstance(p, Parameter):
             p = f'{p.name}:={str(p.value).lower() if isinstance(p.value, bool) else p.value}'

@@ -62,8 +62,7 @@ STALL = 0.25        # s between two served states: a stall (0.3-1.2 s at the lea
 
 
 def start(module, domain_id, *params):
-    rates = (f'control_rate:={RATE}', f'publish_rate:={RATE}')
-    return start_node(module, SCENARIO, rates + params, domain_id, output=subprocess.DEVNULL)
+    return start_node(module, SCENARIO, params, domain_id, output=subprocess.DEVNULL, rate=RATE)
 
 
 def stop(child) -> int:
