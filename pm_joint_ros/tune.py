@@ -17,8 +17,9 @@
     tune TUNE.yaml [--out DIR] [--workers N] [--scheduler ADDR] [--resume] [--no-figures]
 
 The tune file (``core/tuning.py``, docs/tuning.md) names a sweep file (the uncertainty set, its
-controller and bars), the gains searched and their ranges, the trials, the draws each candidate is
-scored on (the same for all: common random numbers), and the fresh draws of the certification.
+controller and bars) and may name another controller to start from (a preset), the gains searched
+and their ranges, the trials, the draws each candidate is scored on (the same for all: common
+random numbers), and the fresh draws of the certification.
 Trial 0 is the controller's own gains (the baseline); then Optuna's CMA-ES sampler proposes a
 generation of candidates at a time, from the centre of the ranges; a generation's candidates x
 draws run as batches of the sweep's core on Dask (a LocalCluster, ``--scheduler`` for a cluster,

@@ -68,7 +68,7 @@ DEADZONES = ROOT / 'config/sweeps/random_deadzones_case1_encoder.yaml'
 BARS = {'normalized': DEADZONES, 'physical': ROOT / 'config/sweeps/realistic_joint.yaml'}
 # the tune templates: each model's adaptive_inverse gains and ranges that hold its file's gains
 TUNE_GAINS = {'normalized': ROOT / 'config/tune/case1_encoder.yaml',
-              'physical': ROOT / 'config/tune/realistic_joint.yaml'}
+              'physical': ROOT / 'config/tune/realistic_joint_local.yaml'}
 FACTOR_RANGE = (0.7, 1.3)
 DURATION = 20.0
 MULTISINE_SECONDS = 10.0

@@ -1,8 +1,9 @@
 # The gains of physical_inverse's controller (adaptive_inverse over inverse_valve) searched over
 # real_actuator's random physical joints (docs/tuning.md): `tune config/tune/real_actuator.yaml`.
-# It gave physical_inverse.yaml's gains (trial 193, run when the set's controller was the preset
-# itself, so that its trial 0 was the preset's gains; trial 0 is now the file's).
+# It starts from the preset (trial 0: inverse_valve's gains over the scenario file's other
+# values, the valve's limit among them) and gave physical_inverse.yaml's gains.
 sweep: ../sweeps/real_actuator.yaml
+controller: adaptive_inverse:inverse_valve
 gains:
   k: {log_uniform: [2.0, 40.0]}              # 1/s, r = k e1 + e2 (7)
   feedback_gain: {log_uniform: [1.0, 100.0]} # K_r (13)

@@ -20,10 +20,12 @@ NN products alone), then a sweep of random dead-zones with the default chunking 
 worker) in this process, on one Dask worker and on a worker per core, per core, with the
 parallel speed-up of a pure-Python loop on the same workers beside it (the machine's ceiling);
 then scalar and batched runs side by side on one core for adaptive_inverse and adaptive_nn on
-the normalized and the physical plant.
+the normalized and the physical plant; last, the shipped sweeps a tune scores its candidates
+with (NAMED_SWEEPS), whole, on a worker per core, beside one of their runs alone.
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from pathlib import Path
@@ -31,10 +33,10 @@ from typing import Dict, List
 
 import numpy as np
 
-from ..core.scenarios import load_scenario, Scenario, scenario_path
+from ..core.scenarios import config_dir, load_scenario, Scenario, scenario_path
 from ..core.study_runs import run as study_run
 from ..core.sweep_runs import chunk_size, local_cluster, run_chunk, run_dask, run_local
-from ..core.uncertainty import Distribution, UncertaintySet
+from ..core.uncertainty import Distribution, load_uncertainty_set, UncertaintySet
 from ..output.tables import spread_text
 from .harness import BenchRun, busy_loop, law_floor_us, repeat, spread, timed
 
@@ -45,6 +47,8 @@ BATCHED_CASES = (('case1_deadzone', 'adaptive_inverse:inverse'),
                  ('case1_deadzone', 'adaptive_nn:default'),
                  ('physical', 'adaptive_inverse:inverse_valve'),
                  ('physical', 'adaptive_nn:default'))
+# whole sweeps of config/sweeps/, timed on a worker per core: 1000 runs of 20 s each
+NAMED_SWEEPS = ('real_actuator', 'realistic_joint')
 
 
 def random_deadzones(scenario: Scenario, runs: int, seconds: float,
@@ -80,15 +84,16 @@ def batched_rows(repeats: int, runs: int, seconds: float) -> List[Dict[str, obje
     return report
 
 
-def sweep_report(scenario: Scenario, repeats: int, runs: int,
-                 seconds: float) -> Dict[str, object]:
+def sweep_report(scenario: Scenario, repeats: int, runs: int, seconds: float,
+                 quick: bool = False) -> Dict[str, object]:
     """Run-steps per second: scalar simulate(), its floor, the sweep here, on 1 and every core.
 
     The floor: one run's steps per second if a step were only the paper's law's NN products.
     The sweep in this process runs its runs one by one (scalar, chunks of 1) and with the
     default chunking (one batch, B = runs); on the workers with the default chunking (a batch
     per worker). Beside them, the speed-up of a pure-Python loop (two tasks per core) on the
-    same workers: the machine's ceiling. The clusters are started (and their workers warmed
+    same workers: the machine's ceiling; on the workers of every core the NAMED_SWEEPS whole
+    (``named_sweep``). The clusters are started (and their workers warmed
     by one run) before the timing.
     """
     from distributed import Client
@@ -120,6 +125,9 @@ def sweep_report(scenario: Scenario, repeats: int, runs: int,
                 lambda: [r for c in run_dask(uset, ids, client=client) for r in c]), repeats)
             loop_seconds[workers] = repeat(lambda: timed(lambda: client.gather(client.map(
                 busy_loop, [BUSY_LOOP_ITERATIONS] * (2 * cores), pure=False))), repeats)
+            if workers == cores:
+                report['named'] = [named_sweep(name, client, cores, quick)
+                                   for name in NAMED_SWEEPS]
         finally:
             client.close()
             cluster.close()
@@ -131,9 +139,27 @@ def sweep_report(scenario: Scenario, repeats: int, runs: int,
     return report
 
 
+def named_sweep(name: str, client, cores: int, quick: bool) -> Dict[str, object]:
+    """One whole sweep of config/sweeps/NAME.yaml on ``client`` (once) beside one run of it alone.
+
+    ``quick``: its first 40 runs of 2 s. Run-steps per second per core count every step of the
+    runs asked, the rows' drawing, building and metrics included, the cluster's start not.
+    """
+    uset = load_uncertainty_set(config_dir() / 'sweeps' / f'{name}.yaml')
+    if quick:
+        uset = dataclasses.replace(uset, count=40, duration=2.0)
+    steps = int(round(uset.duration * uset.scenario.control_rate))
+    ids = list(range(uset.count))
+    seconds = timed(lambda: [r for c in run_dask(uset, ids, client=client) for r in c])
+    return {'sweep': name, 'runs': uset.count, 'seconds_per_run': uset.duration,
+            'controller': uset.controller, 'scenario': uset.scenario.name, 'workers': cores,
+            'wall_s': seconds, 'per_core': uset.count * steps / seconds / cores,
+            'one_run_alone': steps / timed(lambda: run_chunk(uset, [0]))}
+
+
 def measure(run: BenchRun) -> Dict[str, object]:
     return sweep_report(run.scenario, run.slow_repeats, 16 if run.quick else 400,
-                        run.seconds / 5)
+                        run.seconds / 5, run.quick)
 
 
 def table(s: Dict[str, object]) -> List[str]:
@@ -160,4 +186,10 @@ def table(s: Dict[str, object]) -> List[str]:
     lines += [f"| {b['scenario']}, {b['controller']} | {b['runs']} of {b['seconds_per_run']:g} s"
               f" | {spread_text(b['scalar'])} | {spread_text(b['batched'])} | {b['ratio']:.2f} |"
               for b in s['batched']]
+    lines += ['', f'| whole sweeps, {cores} Dask workers | runs | wall s | run-steps per s per '
+              'core | one run alone | x |', '|---|---|---|---|---|---|']
+    lines += [f"| {n['sweep']} ({n['scenario']}, {n['controller']}) | {n['runs']} of "
+              f"{n['seconds_per_run']:g} s | {n['wall_s']:.1f} | {n['per_core']:.3g} | "
+              f"{n['one_run_alone']:.3g} | {n['per_core'] / n['one_run_alone']:.1f} |"
+              for n in s['named']]
     return lines + ['']

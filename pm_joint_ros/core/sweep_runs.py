@@ -141,11 +141,15 @@ def local_cluster(workers: Optional[int] = None):
     """A Dask ``LocalCluster`` of ``workers`` processes (default: the cores), one thread each.
 
     The workers' statistical profiler is off: it samples the running task every 10 ms, taking
-    the GIL from it, for a dashboard the sweep does not open.
+    the GIL from it, for a dashboard the sweep does not open. Nor do they get Dask's
+    ``MALLOC_TRIM_THRESHOLD_`` of 64 KiB (glibc's default instead, or the user's own): with it,
+    freeing a batched step's arrays of (B, n) gives their pages back to the system each time and
+    the next step takes them again, 20 % of a batch's time (docs/benchmarks.md).
     """
     import dask
     from distributed import LocalCluster
-    with dask.config.set({'distributed.worker.profile.enabled': False}):
+    with dask.config.set({'distributed.worker.profile.enabled': False,
+                          'distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_': None}):
         return LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                             processes=True, dashboard_address=None,
                             silence_logs=logging.ERROR)

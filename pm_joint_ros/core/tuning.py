@@ -15,6 +15,7 @@
 """A tune file, and how a candidate's gains are scored on an uncertainty set and certified.
 
     sweep: ../sweeps/real_actuator.yaml  # the set (scenario, controller, seed, bars), from here
+    controller: adaptive_inverse:inverse_valve  # instead of the set's controller (optional)
     gains:                                     # searched, in the sweep file's distribution syntax
       alpha: {log_uniform: [0.5, 5.0]}
       k: {uniform: [4.0, 24.0]}
@@ -33,6 +34,7 @@ tail the pass rate is decided in, but graded where the pass rate is flat. docs/t
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,11 +45,12 @@ import numpy as np
 from .parameter_fields import ParameterError, Value
 from .parameters import NODE_PARAMETERS
 from .scenarios import check_entries, read_yaml
+from .study_runs import CONTROLLERS
 from .sweep_runs import Row, RunOf, excess, failed
 from .uncertainty import Distribution, UncertaintySet, distribution, load_uncertainty_set
 
-KEYS = ('sweep', 'gains', 'trials', 'draws', 'certify', 'certify_seed', 'objective',
-        'population', 'seed')
+KEYS = ('sweep', 'controller', 'gains', 'trials', 'draws', 'certify', 'certify_seed',
+        'objective', 'population', 'seed')
 SEARCHED_KINDS = ('uniform', 'log_uniform')
 EXCESS_CAP = 100.0          # a run's excess counts at most this (a diverged run: this)
 CERTIFY_SEED_OFFSET = 1000  # the default certification seed: the set's seed + this
@@ -199,6 +202,11 @@ def load_tune_file(path: Union[str, Path]) -> TuneSettings:
         raise ParameterError(f'{path}: {err}') from None
     uset = load_uncertainty_set(sweep_path)
     try:
+        controller = document.get('controller', uset.controller)
+        if controller not in CONTROLLERS:
+            raise ParameterError(f"'controller' = {controller!r}: expected one of "
+                                 + ', '.join(CONTROLLERS))
+        uset = dataclasses.replace(uset, controller=controller)
         for key, runs in (('draws', draws), ('certify', certify)):
             if runs > uset.runs:
                 raise ParameterError(f"'{key}' = {runs}: the sweep file {sweep_path} has "

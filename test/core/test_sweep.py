@@ -95,6 +95,20 @@ def test_the_dask_backend_on_a_local_cluster_of_two_workers_equals_the_local_one
     assert dask == local and len(dask) == 6
 
 
+def worker_environment() -> tuple:
+    return os.environ.get('MALLOC_TRIM_THRESHOLD_'), os.environ.get('OMP_NUM_THREADS')
+
+
+def test_a_local_clusters_workers_keep_glibcs_trim_threshold_instead_of_dasks_64_kib(
+        monkeypatch):
+    # Dask's own 65536 made every batch of (B, n) arrays give its pages back: 20 % slower
+    from distributed import Client
+    monkeypatch.delenv('MALLOC_TRIM_THRESHOLD_', raising=False)
+    with sweep_runs.local_cluster(1) as cluster, Client(cluster) as client:
+        environments = list(client.run(worker_environment).values())
+    assert environments == [(None, '1')]        # Dask's one thread for numpy's libraries kept
+
+
 def interrupted_tasks(dask_scheduler) -> int:
     """Tasks that were running on a worker when it died (the scheduler's count)."""
     return sum(task.suspicious for task in dask_scheduler.tasks.values())

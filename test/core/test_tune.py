@@ -121,6 +121,17 @@ def test_the_tune_writes_a_scenario_file_with_the_best_gains_that_loads_as_it_is
     assert (out / 'objective.png').stat().st_size > 0
 
 
+def test_a_tune_files_controller_replaces_the_sets_and_its_gains_are_trial_0(tmp_path):
+    # the sweep file's controller is adaptive_inverse:inverse (k 8, alpha 0.12)
+    settings = load_tune_file(tune_file(tmp_path, TUNE.replace(
+        'gains:', 'controller: adaptive_nn:default\ngains:')))
+    assert settings.uset.controller == 'adaptive_nn:default'
+    assert tune.baseline_gains(settings) == {'k': 8.0, 'alpha': 0.1}
+    candidate, draw = settings.runs([{'k': 12.5, 'alpha': 0.3}])[0]
+    scenario, overrides = candidate.scenario_of(draw)
+    assert controller_values(scenario, candidate.controller, overrides)['law'] == 'adaptive_nn'
+
+
 def test_one_and_two_workers_give_the_same_trials_and_best_gains(tmp_path):
     path = tune_file(tmp_path)
     for workers in ('1', '2'):
@@ -171,10 +182,12 @@ def test_a_tune_killed_mid_generation_and_resumed_finishes_every_trial_once(tmp_
     ('gains', "  k: {uniform: [0.0, 10.0]}\n", "'k'"),
     ('gains', "  kk: {uniform: [1.0, 10.0]}\n", "'kk'"),
     ('trials', None, "'trials' = 0"),
+    ('controller', None, "'controller' = 'pid'"),
 ])
 def test_a_bad_tune_file_ends_with_status_2_and_one_line_naming_file_and_entry(
         tmp_path, capsys, entry, text, words):
     given = TUNE.replace('trials: 5', 'trials: 0') if entry == 'trials' else \
+        TUNE.replace('gains:', 'controller: pid\ngains:') if entry == 'controller' else \
         TUNE.split('gains:\n')[0] + 'gains:\n' + text + 'trials: 5\ndraws: 3\ncertify: 4\n'
     path = tune_file(tmp_path, given)
     assert tune.main([str(path), '--workers', '0', '--out', str(tmp_path / 'out')]) == 2
