@@ -33,7 +33,8 @@ of BARS. With the loop (default): the file controller's study row on the identif
 against the true joint's, and ``tune`` (``--tune-trials`` x ``--tune-draws``, in this process)
 on the identified ``sweep.yaml``, its best gains run on the true joint against the bars. One
 JSON line per joint, then a Markdown table of every joint and the worst of each column
-(``--table``: the table of rows written before).
+(``--table``: the tables of rows written before, with a second of the tunes: the file's gains'
+and the best trial's pass rate on the identified set, its certification, the true joint's row).
 """
 import argparse
 import dataclasses
@@ -76,6 +77,8 @@ VALIDATION = 0.3
 LOOP_KEYS = ('rms_e1_ss', 'tv_u_ss')
 COMBINATIONS = ('d1', 'd2', 'gain_lower', 'gain_upper', 'deadzone_lower', 'deadzone_upper',
                 'disturbance_amplitude')
+TUNE_COLUMNS = ('joint', 'baseline_pass_rate', 'best_trial', 'best_pass_rate', 'certified',
+                'tune_seconds', 'tuned_rms_e1_ss', 'tuned_tv_u_ss', 'tuned_within_bars')
 SUMMARY = re.compile(r'delay (\d+), residual \S+ rad = (\S+) x the floor')
 VALIDATION_LINE = re.compile(r'validation (\S+): fit (\S+) %')
 
@@ -205,8 +208,18 @@ def one_joint(model: str, k: int, seed: int, deadzones, args) -> Dict[str, objec
     best = with_plant(load_scenario(folder / 'tune' / 'best.yaml'), plant)
     metrics = run(best, FILE, DURATION).metrics
     row.update(tune_seconds=tuned['wall'], tuned_rms_e1_ss=metrics['rms_e1_ss'],
-               tuned_tv_u_ss=metrics['tv_u_ss'], tuned_within_bars=within(metrics, bars))
+               tuned_tv_u_ss=metrics['tv_u_ss'], tuned_within_bars=within(metrics, bars),
+               **tune_summary(folder / 'tune' / 'summary.json'))
     return row
+
+
+def tune_summary(path: Path) -> Dict[str, object]:
+    """What the tune on the identified set said: the file's gains' and the best's pass rates."""
+    summary = json.loads(path.read_text())
+    certification = summary['certification']
+    return {'baseline_pass_rate': summary['baseline']['pass_rate'],
+            'best_trial': summary['best']['trial'], 'best_pass_rate': summary['best']['pass_rate'],
+            'certified': f"{certification['passed']}/{certification['runs']}"}
 
 
 def combinations_of(model: str, scenario: Scenario) -> np.ndarray:
@@ -219,17 +232,26 @@ def combinations_of(model: str, scenario: Scenario) -> np.ndarray:
                      float(p['disturbance_amplitude'])])
 
 
+def cell(value: object) -> str:
+    if isinstance(value, float):
+        return f'{value:.4g}'
+    return '-' if value is None else str(value)
+
+
+def tune_table(rows: List[Dict[str, object]]) -> str:
+    """The tune on each identified joint: on the identified set, then its best on the true one."""
+    lines = ['| ' + ' | '.join(TUNE_COLUMNS) + ' |', '|' + '---|' * len(TUNE_COLUMNS)]
+    lines += ['| ' + ' | '.join(cell(r.get(c)) for c in TUNE_COLUMNS) + ' |'
+              for r in rows if 'tuned_within_bars' in r]
+    return '\n'.join(lines)
+
+
 def table(rows: List[Dict[str, object]]) -> str:
     columns = ('joint', 'seconds', 'cpu_seconds', 'load', 'delay', 'resolution_exact',
                'breakpoint_error', 'combination_error', 'residual_ratio', 'held_out_fit',
                'multisine_fit') + tuple(f'loop_{k}' for k in LOOP_KEYS) + ('tuned_within_bars',)
     head = '| ' + ' | '.join(columns) + ' |'
     lines = [head, '|' + '---|' * len(columns)]
-
-    def cell(value: object) -> str:
-        if isinstance(value, float):
-            return f'{value:.4g}'
-        return '-' if value is None else str(value)
     for r in rows:
         lines.append('| ' + ' | '.join(cell(r.get(c)) for c in columns) + ' |')
     worst = {c: max((r[c] for r in rows if isinstance(r.get(c), float)), key=abs, default=None)
@@ -267,7 +289,8 @@ def main() -> int:
             json.loads(line) for path in args.table for line in path.read_text().splitlines())}
         rows = [latest[key] for key in sorted(latest)]     # a joint run again: its last row
         for model in sorted({r['model'] for r in rows}):
-            print(f'{model}:\n\n' + table([r for r in rows if r['model'] == model]) + '\n')
+            of_model = [r for r in rows if r['model'] == model]
+            print(f'{model}:\n\n' + table(of_model) + '\n\n' + tune_table(of_model) + '\n')
         return 0
     if args.model is None:
         parser.error('--model is needed to run joints')

@@ -210,6 +210,7 @@ def test_a_finished_tune_is_not_overwritten_and_resumes_only_with_its_own_file(t
 
 
 @pytest.mark.parametrize('name', ['real_actuator', 'realistic_joint', 'realistic_joint_local',
+                                  'realistic_joint_from_preset',
                                   'case1_encoder', 'case2_encoder', 'case1_valve', 'case2_valve'])
 def test_the_shipped_tune_files_load_and_start_from_their_controllers_gains(name):
     settings = load_tune_file(Path(__file__).parents[2] / 'config' / 'tune' / f'{name}.yaml')
