@@ -192,7 +192,10 @@ class AdaptiveDeadZoneInverse:
         (margin, 1 - margin): there the branch is not clear.
         """
         ops, steps = self.ops, self._steps_for(gains, dt)
-        scale = steps.dt * r / (1.0 + (r / steps.normalization) ** 2)
+        ratio = r / steps.normalization
+        # ratio * ratio, not ** 2: a float's ** is libm's pow, which is not always the product
+        # that an array's ** 2 is (np.square)
+        scale = steps.dt * r / (1.0 + ratio * ratio)
         phi = self.phi - (ops.per_run(scale) * steps.rates) * self.psi
         np.clip(phi, self._low, self._high, out=phi)
         if self._holds:

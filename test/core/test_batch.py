@@ -31,6 +31,7 @@ from pm_joint_ros.core import sweep_runs
 from pm_joint_ros.core.batch.simulation import (BATCH_KEYS, batch_compatible, batch_key,
                                                 simulate_batch, unbatchable)
 from pm_joint_ros.core.control_law import ControlLaw
+from pm_joint_ros.core.deadzone_inverse import AdaptiveDeadZoneInverse, InverseGains
 from pm_joint_ros.core.observer import StateEstimatingController
 from pm_joint_ros.core.parameters import build_plant, build_reference
 from pm_joint_ros.core.safeguard import SafeguardedController
@@ -176,3 +177,21 @@ def test_unbatchable_names_what_is_not_batched_and_keys_separate_what_cannot_sha
     with pytest.raises(ValueError, match='batch key'):
         simulate_batch([plant] * 2, different, [build_reference(case1.controller)] * 2,
                        1000.0, 0.1)
+
+
+def test_the_inverses_update_of_b_runs_gives_each_run_the_bits_of_its_own_update():
+    # the update divides by 1 + (r / r_n)^2: of a float, ** 2 is libm's pow, which differs from
+    # the product (an array's ** 2) in the last bit on about 1 in 1000 ratios
+    gains = InverseGains(rate_breakpoint=1000.0, rate_slope=1.0, smoothing=0.05,
+                         branch_filter=0.02, normalization=0.01)
+    rng = np.random.default_rng(5)
+    v = rng.uniform(-3.0, 3.0, 20000)
+    r = gains.normalization * rng.choice([-1.0, 1.0], 20000) * 10.0 ** rng.uniform(-2, 2, 20000)
+    inverses = [AdaptiveDeadZoneInverse() for _ in v]
+    batch = AdaptiveDeadZoneInverse.stacked(inverses)
+    batch.command(v, [gains] * len(v), 0.001)
+    batch.update(r, [gains] * len(v), 0.001)
+    for inverse, v_i, r_i in zip(inverses, v, r):
+        inverse.command(float(v_i), gains, 0.001)
+        inverse.update(float(r_i), gains, 0.001)
+    assert np.array_equal(np.stack([inverse.phi for inverse in inverses]), batch.phi)
