@@ -150,8 +150,10 @@ def _states(db: Path):
 
 
 def test_a_tune_killed_mid_generation_and_resumed_finishes_every_trial_once(tmp_path):
-    text = TUNE.replace('trials: 5', 'trials: 9').replace('draws: 3', 'draws: 8')
-    path = tune_file(tmp_path, text)
+    # 9 trials x 12 draws of 10 s: about a million run-steps, long enough to be caught running
+    # between two of the polls below on a fast day (of 1 s, the whole tune took 0.15 s)
+    text = TUNE.replace('trials: 5', 'trials: 9').replace('draws: 3', 'draws: 12')
+    path = tune_file(tmp_path, text, SWEEP.replace('duration: 1.0', 'duration: 10.0'))
     out = tmp_path / 'killed'
     command = [sys.executable, '-m', 'pm_joint_ros.tune', str(path), '--workers', '0',
                '--no-figures', '--out', str(out)]
@@ -159,7 +161,7 @@ def test_a_tune_killed_mid_generation_and_resumed_finishes_every_trial_once(tmp_
     deadline = time.monotonic() + 300
     states = []
     while time.monotonic() < deadline and process.poll() is None:
-        time.sleep(0.2)
+        time.sleep(0.02)
         if (out / 'study.db').exists():
             try:
                 states = _states(out / 'study.db')
