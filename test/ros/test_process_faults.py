@@ -59,6 +59,11 @@ DELIVERY = 30.0    # s: the longest the recorder is given to catch up with the w
 TRACKING = 0.01     # rad: RMS of e1 over 1 s that counts as tracking (offline at 500 Hz: 6.6e-4)
 LEASE = 20.0        # s: Fast DDS's default participant lease, after which a dead peer is dropped
 STALL = 0.25        # s between two served states: a stall (0.3-1.2 s at the lease, when stalled)
+# s after the kill before a plant is started again: past the controller's restart_gap (1 s), so
+# that its stream is a new one (on a fast day a plant started as soon as the time-out was heard
+# sent its first state 0.79 s after the old one's last: the same stream, by design, and no
+# restart was counted)
+RESTART_AFTER = 2.0
 
 
 def start(module, domain_id, *params):
@@ -344,6 +349,7 @@ def test_killed_plant_stops_the_controller_and_a_new_plant_is_tracked_without_a_
                                                  'state_timeouts')
     assert spin_until(executor, lambda: watcher.samples.commands[-1] == 0.0)
     assert controller.poll() is None
+    assert spin_until(executor, lambda: time.time_ns() > killed + RESTART_AFTER * 1e9)
     restarted = time.time_ns()
     children.append(start('plant', domain_id))
     # no ~/reset: the controller starts its adaptation again on the new stream by itself
