@@ -24,9 +24,11 @@ yet) the error is the drift of a joint held at 0 V, and learning from it winds t
   only once a subscription matched after the old stream's last state (the new plant's: a
   restarted plant was seen to hear the controller seconds after the controller got its states);
 * a stream that comes back after a gap or from a restarted plant (its stamps jump back, or
-  forward by more than ``restart_gap``: a plant process takes longer than that to start again)
-  starts the adaptation again: from the last state that tracked (``restart_from: tracked``) or
-  from the initial weights (``initial``), and the reference from the joint's state
+  forward by more than ``restart_gap``, or it comes after the node's ``state_timeout`` ran out:
+  a plant started again at once can send its first state within ``restart_gap`` of the old
+  one's last, 0.79 s on a fast day) starts the adaptation again: from the last state that
+  tracked (``restart_from: tracked``) or from the initial weights (``initial``), and the
+  reference from the joint's state
   (``restart_rejoin``, reference.py's ``RejoinedReference``: a new plant starts where it starts,
   up to the reference's whole swing off it, and the law answered that at its command limit).
 
@@ -38,8 +40,9 @@ known, restarts without a hold.
 "Tracked": the RMS of e1 over a block of ``TRACK_BLOCK`` s of served states, all adapting, below
 ``tracked_error``; the state at the end of the newest such block is kept. The watch only decides;
 the node applies (ros/controller.py). No time-outs here: a stream without new states is the
-node's ``state_timeout``. In lockstep (simulated time) the plant steps only on a command, so each
-state shows the last command was heard: there the watch only restarts, it never holds.
+node's ``state_timeout``, which the node says with the state that ends it (``after_timeout``).
+In lockstep (simulated time) the plant steps only on a command, so each state shows the last
+command was heard: there the watch only restarts, it never holds.
 """
 from __future__ import annotations
 
@@ -116,15 +119,18 @@ class ClosedLoopWatch:
         self._subscribers = count
 
     def state(self, stamp_ns: int, subscribers: int,
-              writers: Callable[[], AbstractSet[Hashable]] = frozenset) -> Verdict:
+              writers: Callable[[], AbstractSet[Hashable]] = frozenset,
+              after_timeout: bool = False) -> Verdict:
         """The verdict on a state stamped ``stamp_ns``, ``subscribers`` matched on the command.
 
         ``writers``: the writers of the state's topic known now, asked at the first state and at
-        a new stream only.
+        a new stream only. ``after_timeout``: the node's state time-out ran out since the last
+        state (it stopped commanding): this state begins a new stream.
         """
         self.subscribers(subscribers)
         last, gap = self._last_stamp, int(self.settings.restart_gap * 1e9)
-        restart = last is not None and (stamp_ns < last or stamp_ns - last > gap)
+        restart = last is not None and (after_timeout or stamp_ns < last
+                                        or stamp_ns - last > gap)
         new_writer = False
         if last is None or restart:
             known, self._writers = self._writers, self._writers | frozenset(writers())

@@ -27,10 +27,10 @@ joint_trajectory_controller takes it (``core/trajectory.py``); a refused one lea
 
 The law adapts only on a closed loop (``core/closed_loop_watch.py``): it commands but learns
 nothing while no subscription is matched on ``voltage_command`` or a restarted plant does not
-subscribe yet, and a ``joint_states`` stream that comes back after a gap or from a restarted plant
-starts the adaptation again (``restart_from``) and the reference from the joint's state
-(``restart_rejoin``), with one log line and the counters ``adaptation_restarts`` and
-``adaptation_holds``.
+subscribe yet, and a ``joint_states`` stream that comes back after a gap, after its
+``state_timeout`` or from a restarted plant starts the adaptation again (``restart_from``) and
+the reference from the joint's state (``restart_rejoin``), with one log line and the counters
+``adaptation_restarts`` and ``adaptation_holds``.
 
 The control law is evaluated at the state's own stamp (relative to the first state served), so
 the reference and the error refer to the instant the state was sampled. In wall-clock time a
@@ -214,7 +214,8 @@ class ControllerNode(Node):
             self._refuse('ignored_states', f'ignored joint_states: {why}')
             return
         stamp_ns = nanoseconds_of(msg.header.stamp)
-        self._judge(self.watch.state(stamp_ns, self.subscribers, self._state_writers), stamp_ns)
+        self._judge(self.watch.state(stamp_ns, self.subscribers, self._state_writers,
+                                     after_timeout=self.stale), stamp_ns)
         self.latest = (stamp_ns, joint[0], joint[1])
         self.latest_received = self.get_clock().now()
         if self.stale:

@@ -105,6 +105,14 @@ def test_stamps_back_or_more_than_restart_gap_1_s_forward_restart_the_same_write
     assert (verdict.restart, verdict.new_writer, verdict.adapts) == (restarts, False, True)
 
 
+def test_a_state_after_the_nodes_state_timeout_restarts_within_restart_gap_1_s():
+    # a plant started again at once: its first state 0.79 s after the old one's last
+    watch = ClosedLoopWatch(ClosedLoopSettings(restart_gap=1.0))
+    stream(watch, 0, 10, writers=old_plant)
+    verdict = watch.state(9 * MS + 790 * MS, 1, both_plants, after_timeout=True)
+    assert (verdict.restart, verdict.new_writer) == (True, True) and watch.restarts == 1
+
+
 def test_a_new_writer_is_held_until_a_subscription_matches_after_the_old_stream():
     watch = ClosedLoopWatch()
     stream(watch, 0, 10, subscribers=2, writers=old_plant)      # the plant and a recorder

@@ -59,11 +59,7 @@ DELIVERY = 30.0    # s: the longest the recorder is given to catch up with the w
 TRACKING = 0.01     # rad: RMS of e1 over 1 s that counts as tracking (offline at 500 Hz: 6.6e-4)
 LEASE = 20.0        # s: Fast DDS's default participant lease, after which a dead peer is dropped
 STALL = 0.25        # s between two served states: a stall (0.3-1.2 s at the lease, when stalled)
-# s after the kill before a plant is started again: past the controller's restart_gap (1 s), so
-# that its stream is a new one (on a fast day a plant started as soon as the time-out was heard
-# sent its first state 0.79 s after the old one's last: the same stream, by design, and no
-# restart was counted)
-RESTART_AFTER = 2.0
+PAUSE = 0.6         # s a plant is stopped (SIGSTOP) for
 
 
 def start(module, domain_id, *params):
@@ -337,6 +333,26 @@ def test_killed_controller_is_timed_out_by_the_plant_and_a_new_one_tracks(watche
     assert last_counters(bag['/diagnostics'], 'plant')['command_timeouts'] >= timeouts + 1
 
 
+def test_a_plant_paused_past_the_state_timeout_within_restart_gap_begins_a_new_stream(
+        watched, domain_id):
+    # SIGSTOP for PAUSE: past the controller's state_timeout (0.3 s), within its restart_gap
+    # (1 s): the stamps alone would call the states after it the same stream
+    watcher, executor, children, _, _ = watched
+    plant = start('plant', domain_id)
+    children += [plant, start('controller', domain_id, 'state_timeout:=0.3')]
+    assert spin_until(executor, throttled(watcher.tracking), timeout=120), watcher.judged
+    timeouts = watcher.counter('controller', 'state_timeouts')
+    restarts = watcher.counter('controller', 'adaptation_restarts')
+    os.killpg(plant.pid, signal.SIGSTOP)
+    paused = time.monotonic()
+    assert spin_until(executor, lambda: time.monotonic() > paused + PAUSE)
+    os.killpg(plant.pid, signal.SIGCONT)
+    assert spin_until(executor, lambda: watcher.counter('controller', 'adaptation_restarts')
+                      == restarts + 1, timeout=10.0)
+    assert watcher.counter('controller', 'state_timeouts') == timeouts + 1
+    assert spin_until(executor, throttled(watcher.tracking), timeout=30.0), watcher.judged
+
+
 def test_killed_plant_stops_the_controller_and_a_new_plant_is_tracked_without_a_reset(
         watched, domain_id):
     watcher, executor, children, close_bag, hears_both = watched
@@ -349,10 +365,11 @@ def test_killed_plant_stops_the_controller_and_a_new_plant_is_tracked_without_a_
                                                  'state_timeouts')
     assert spin_until(executor, lambda: watcher.samples.commands[-1] == 0.0)
     assert controller.poll() is None
-    assert spin_until(executor, lambda: time.time_ns() > killed + RESTART_AFTER * 1e9)
     restarted = time.time_ns()
     children.append(start('plant', domain_id))
-    # no ~/reset: the controller starts its adaptation again on the new stream by itself
+    # no ~/reset: the controller starts its adaptation again on the new stream by itself (after
+    # its state time-out, though the new plant's first state may come within restart_gap, 1 s,
+    # of the old one's last: 0.79 s on a fast day)
     judge_the_restarted_run(watcher, executor, within=30.0)
     # and goes on past the dead plant's DDS lease (20 s), where reliable inputs stalled it
     lease_over = killed + int((LEASE + 5.0) * 1e9)
