@@ -47,7 +47,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Dict, List
+from typing import Dict, List, Sequence
 
 import numpy as np
 import yaml
@@ -238,22 +238,22 @@ def cell(value: object) -> str:
     return '-' if value is None else str(value)
 
 
+def markdown_lines(columns: Sequence[str], rows: List[Dict[str, object]]) -> List[str]:
+    """The head, the rule and a line per row of ``columns`` of the rows."""
+    return ['| ' + ' | '.join(columns) + ' |', '|' + '---|' * len(columns)] + \
+        ['| ' + ' | '.join(cell(r.get(c)) for c in columns) + ' |' for r in rows]
+
+
 def tune_table(rows: List[Dict[str, object]]) -> str:
     """The tune on each identified joint: on the identified set, then its best on the true one."""
-    lines = ['| ' + ' | '.join(TUNE_COLUMNS) + ' |', '|' + '---|' * len(TUNE_COLUMNS)]
-    lines += ['| ' + ' | '.join(cell(r.get(c)) for c in TUNE_COLUMNS) + ' |'
-              for r in rows if 'tuned_within_bars' in r]
-    return '\n'.join(lines)
+    return '\n'.join(markdown_lines(TUNE_COLUMNS, [r for r in rows if 'tuned_within_bars' in r]))
 
 
 def table(rows: List[Dict[str, object]]) -> str:
     columns = ('joint', 'seconds', 'cpu_seconds', 'load', 'delay', 'resolution_exact',
                'breakpoint_error', 'combination_error', 'residual_ratio', 'held_out_fit',
                'multisine_fit') + tuple(f'loop_{k}' for k in LOOP_KEYS) + ('tuned_within_bars',)
-    head = '| ' + ' | '.join(columns) + ' |'
-    lines = [head, '|' + '---|' * len(columns)]
-    for r in rows:
-        lines.append('| ' + ' | '.join(cell(r.get(c)) for c in columns) + ' |')
+    lines = markdown_lines(columns, rows)
     worst = {c: max((r[c] for r in rows if isinstance(r.get(c), float)), key=abs, default=None)
              for c in columns[1:] if c not in ('delay', 'resolution_exact')}
     tuned = [r['tuned_within_bars'] for r in rows if 'tuned_within_bars' in r]

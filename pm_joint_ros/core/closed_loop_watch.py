@@ -28,9 +28,9 @@ yet) the error is the drift of a joint held at 0 V, and learning from it winds t
   a plant started again at once can send its first state within ``restart_gap`` of the old
   one's last, 0.79 s on a fast day) starts the adaptation again: from the last state that
   tracked (``restart_from: tracked``) or from the initial weights (``initial``), and the
-  reference from the joint's state
-  (``restart_rejoin``, reference.py's ``RejoinedReference``: a new plant starts where it starts,
-  up to the reference's whole swing off it, and the law answered that at its command limit).
+  reference from the joint's state (``restart_rejoin``, reference.py's ``RejoinedReference``: a
+  new plant starts where it starts, up to the reference's whole swing off it, and the law
+  answered that at its command limit).
 
 A new writer: a writer of ``joint_states`` is known that was not before (the node asks the ROS
 graph, only at the first state and at a new stream; a killed plant's writer stays in the graph
