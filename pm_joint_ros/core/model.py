@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol, Tuple
+from typing import Any, Protocol, Tuple
 
 from .parameter_fields import check_fields, parameter
 
@@ -49,6 +49,12 @@ class Disturbance:
 class Plant(Protocol):
     disturbance: Disturbance
 
+    def held_input(self, v: float) -> Any:
+        """What actuator output v, held over a period, puts into the joint (the same all along)."""
+
+    def held_acceleration(self, y1: float, y2: float, held: Any, t: float) -> float:
+        """theta'' for state (y1, y2), the ``held_input`` of the actuator output and time t."""
+
     def acceleration(self, y1: float, y2: float, v: float, t: float) -> float:
         """theta'' for state (y1, y2), actuator output v and time t."""
 
@@ -71,12 +77,19 @@ class NormalizedPlant:
     def __post_init__(self) -> None:
         check_fields(self)
 
+    def held_input(self, v: float) -> float:
+        """The drive b0 V, rad/s^2."""
+        return self.b0 * v
+
+    def held_acceleration(self, y1: float, y2: float, held: float, t: float) -> float:
+        return self.d1 * y1 + self.d2 * y2 + held + self.disturbance(y1, y2, t)
+
     def acceleration(self, y1: float, y2: float, v: float, t: float) -> float:
-        return self.d1 * y1 + self.d2 * y2 + self.b0 * v + self.disturbance(y1, y2, t)
+        return self.held_acceleration(y1, y2, self.held_input(v), t)
 
     def drive(self, y1: float, v: float) -> float:
         """b0 V, rad/s^2."""
-        return self.b0 * v
+        return self.held_input(v)
 
 
 @dataclass(frozen=True)
@@ -149,27 +162,40 @@ class PhysicalPlant:
         p1, p2 = self.pressures(v)
         return p1 < 0.0 or p2 < 0.0
 
+    def held_input(self, v: float) -> Tuple[float, float]:
+        """The muscles' pressures (P_b1, P_b2), clamped at 0 (2)."""
+        p1, p2 = self.pressures(v)
+        return self.maximum(p1, 0.0), self.maximum(p2, 0.0)
+
+    def torque(self, y1: float, pressures: Tuple[float, float]) -> float:
+        """R (F1 - F2) of the clamped pressures at angle y1, N m."""
+        m = self.muscles
+        shift = m.radius * y1 / m.l0
+        f1 = pressures[0] * m.force_factor(m.eps0 + shift) + m.kf4      # (1)
+        f2 = pressures[1] * m.force_factor(m.eps0 - shift) + m.kf4
+        return m.radius * (f1 - f2)                                     # (3), r1 = r2 = R
+
     def drive(self, y1: float, v: float) -> float:
         """The muscles' torque R (F1 - F2), N m."""
+        return self.torque(y1, self.held_input(v))
+
+    def held_acceleration(self, y1: float, y2: float, held: Tuple[float, float],
+                          t: float) -> float:
         m = self.muscles
-        p1, p2 = self.pressures(v)
-        shift = m.radius * y1 / m.l0
-        f1 = self.maximum(p1, 0.0) * m.force_factor(m.eps0 + shift) + m.kf4      # (1), (2)
-        f2 = self.maximum(p2, 0.0) * m.force_factor(m.eps0 - shift) + m.kf4
-        return m.radius * (f1 - f2)                                      # (3), r1 = r2 = R
+        return (self.torque(y1, held) - m.damping * y2) / m.inertia + self.disturbance(y1, y2, t)
 
     def acceleration(self, y1: float, y2: float, v: float, t: float) -> float:
-        m = self.muscles
-        return (self.drive(y1, v) - m.damping * y2) / m.inertia + self.disturbance(y1, y2, t)
+        return self.held_acceleration(y1, y2, self.held_input(v), t)
 
 
-def rk4_step(plant: Plant, y1: float, y2: float, v: float, t: float, h: float) -> State:
-    """One classical RK4 step of y' = (y2, theta''), with v held over the step."""
-    acc = plant.acceleration
-    k1p, k1v = y2, acc(y1, y2, v, t)
-    k2p, k2v = y2 + 0.5 * h * k1v, acc(y1 + 0.5 * h * k1p, y2 + 0.5 * h * k1v, v, t + 0.5 * h)
-    k3p, k3v = y2 + 0.5 * h * k2v, acc(y1 + 0.5 * h * k2p, y2 + 0.5 * h * k2v, v, t + 0.5 * h)
-    k4p, k4v = y2 + h * k3v, acc(y1 + h * k3p, y2 + h * k3v, v, t + h)
+def rk4_step(plant: Plant, y1: float, y2: float, held: Any, t: float, h: float) -> State:
+    """One classical RK4 step of y' = (y2, theta''), the ``held_input`` held over the step."""
+    acc = plant.held_acceleration
+    half = t + 0.5 * h
+    k1p, k1v = y2, acc(y1, y2, held, t)
+    k2p, k2v = y2 + 0.5 * h * k1v, acc(y1 + 0.5 * h * k1p, y2 + 0.5 * h * k1v, held, half)
+    k3p, k3v = y2 + 0.5 * h * k2v, acc(y1 + 0.5 * h * k2p, y2 + 0.5 * h * k2v, held, half)
+    k4p, k4v = y2 + h * k3v, acc(y1 + h * k3p, y2 + h * k3v, held, t + h)
     return (y1 + h / 6.0 * (k1p + 2 * k2p + 2 * k3p + k4p),
             y2 + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v))
 
@@ -184,7 +210,8 @@ def advance(plant: Plant, state: State, v: float, t: float, period: float,
     """Integrate over one zero-order-hold period [t, t + period] with output v held."""
     n = substeps(period, max_step)
     h = period / n
+    held = plant.held_input(v)
     y1, y2 = state
     for i in range(n):
-        y1, y2 = rk4_step(plant, y1, y2, v, t + i * h, h)
+        y1, y2 = rk4_step(plant, y1, y2, held, t + i * h, h)
     return y1, y2

@@ -17,9 +17,9 @@
 Each class holds one value per run of its scalar class's fields and computes, per run, what the
 scalar method computes, operation for operation (``operations`` for what numpy does otherwise).
 Where a scalar method is plain arithmetic on its fields it is the batch's method itself
-(``NormalizedPlant.acceleration``, ``PhysicalPlant.pressures`` and ``.acceleration``,
-``MusclePair.force_factor``), and the plants go through the scalar RK4 integrator itself
-(``model.advance``).
+(``NormalizedPlant.held_input`` and ``.held_acceleration``, ``PhysicalPlant.pressures``,
+``.torque`` and ``.held_acceleration``, ``MusclePair.force_factor``), and the plants go through
+the scalar RK4 integrator itself (``model.advance``).
 """
 from __future__ import annotations
 
@@ -91,7 +91,7 @@ class BatchDisturbance(BatchFields):
         if self.none:
             return 0.0
         # numpy's float64 sin and cos call libm as math does (its tanh is vectorized, operations)
-        wave = math.cos(self.frequency[0] * t) if self.one_frequency and np.ndim(t) == 0 \
+        wave = math.cos(self.frequency[0] * t) if self.one_frequency and isinstance(t, float) \
             else np.cos(self.frequency * t)
         d = self.amplitude * np.sin(y1 + y2) * wave
         return np.where(self.off, 0.0, d) if self.some_off else d
@@ -104,10 +104,11 @@ class BatchMuscles(BatchFields):
 
 
 class BatchNormalizedPlant(BatchFields):
-    """B ``NormalizedPlant``: b0, d1, d2 as arrays; ``acceleration`` is theirs."""
+    """B ``NormalizedPlant``: b0, d1, d2 arrays; ``held_input``, ``held_acceleration``: theirs."""
 
     physical = False
-    acceleration = NormalizedPlant.acceleration
+    held_input = NormalizedPlant.held_input
+    held_acceleration = NormalizedPlant.held_acceleration
 
     def __init__(self, plants: Sequence[NormalizedPlant]) -> None:
         super().__init__(plants)
@@ -115,11 +116,14 @@ class BatchNormalizedPlant(BatchFields):
 
 
 class BatchPhysicalPlant:
-    """B ``PhysicalPlant`` (1)-(3): ``pressures``, ``drive``, ``acceleration`` are theirs."""
+    """B ``PhysicalPlant`` (1)-(3): ``pressures``, ``held_input``, ``torque``, ``drive`` and
+    ``held_acceleration`` are theirs."""
 
     physical = True
     pressures = PhysicalPlant.pressures
-    acceleration = PhysicalPlant.acceleration
+    held_input = PhysicalPlant.held_input
+    torque = PhysicalPlant.torque
+    held_acceleration = PhysicalPlant.held_acceleration
     drive = PhysicalPlant.drive
     maximum = staticmethod(py_max)
 
