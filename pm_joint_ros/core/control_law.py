@@ -429,7 +429,8 @@ class ControlLaw:
                         outward / ops.maximum(norm2, TINY), 0.0)
         after = self.v_a - ops.per_run(cut) * before
         after = after * ops.per_run(ops.minimum(bound / ops.maximum(ops.norm(after), TINY), 1.0))
-        return ops.where_rows(bound < math.inf, after, self.v_a)
+        bounded = bound < math.inf
+        return after if ops.every(bounded) else ops.where_rows(bounded, after, self.v_a)
 
     def _hold_nn2_norms(self) -> Tuple[Any, Any]:
         """||W_b||, ||V_b|| of the held NN2 (no compensator), computed once after a reset."""

@@ -33,6 +33,7 @@ from pm_joint_ros.core.batch.simulation import (BATCH_KEYS, batch_compatible, ba
 from pm_joint_ros.core.control_law import ControlLaw
 from pm_joint_ros.core.deadzone_inverse import AdaptiveDeadZoneInverse, InverseGains
 from pm_joint_ros.core.observer import StateEstimatingController
+from pm_joint_ros.core.operations import dot_last, dot_rows
 from pm_joint_ros.core.parameters import build_plant, build_reference
 from pm_joint_ros.core.safeguard import SafeguardedController
 from pm_joint_ros.core.scenarios import load_scenario, scenario_path
@@ -67,6 +68,10 @@ PHYSICAL: Tuple[Variant, ...] = (
     ({'disturbance_amplitude': 0.0, **NOISY_SENSOR}, {'k': 6.0, 'zeta_max': 0.0}),
     ({'input_limit': 0.0}, {'k': 1000.0, 'command_limit': 0.0}),
 )
+# the encoder's own sensor in every run (one delay, every angle quantized)
+ONE_SENSOR: Tuple[Variant, ...] = NORMALIZED[:3] + (
+    ({'disturbance_amplitude': 0.0, 'disturbance_frequency': 2.0, 'initial_velocity': 1.0},
+     {'k': 6.0}),) + NORMALIZED[4:]
 # (scenario, the study's controller, variants): every law, every preset, both plants, the valve
 # with its command limit, the encoder with the observer (and its second observer)
 CASES = (
@@ -81,6 +86,7 @@ CASES = (
     ('case1_encoder', 'adaptive_inverse:inverse_observer',
      tuple((p, {**c, 'observer_inverse_from_intended': True}) for p, c in NORMALIZED)),
     ('case1_encoder', 'adaptive_nn:default', NORMALIZED),
+    ('case1_encoder', 'adaptive_inverse:inverse_observer', ONE_SENSOR),
     ('physical', 'adaptive_nn:default', PHYSICAL),
     ('physical', 'pd:default', PHYSICAL),
     ('physical', 'nn_no_compensator:default', PHYSICAL),
@@ -116,7 +122,8 @@ def scalar_and_batched(name: str, controller: str, variants: Tuple[Variant, ...]
 
 @pytest.mark.parametrize('name, controller, variants', CASES,
                          ids=[f'{n}-{c}' + ('-intended' if 'observer_inverse_from_intended' in
-                                            v[0][1] else '') for n, c, v in CASES])
+                                            v[0][1] else '') + ('-one-sensor' if v is ONE_SENSOR
+                                                                else '') for n, c, v in CASES])
 def test_five_batched_loops_equal_their_scalar_runs_bit_for_bit_the_diverging_one_too(
         name, controller, variants):
     scalar, batched = scalar_and_batched(name, controller, variants)
@@ -195,3 +202,18 @@ def test_the_inverses_update_of_b_runs_gives_each_run_the_bits_of_its_own_update
         inverse.command(float(v_i), gains, 0.001)
         inverse.update(float(r_i), gains, 0.001)
     assert np.array_equal(np.stack([inverse.phi for inverse in inverses]), batch.phi)
+
+
+@pytest.mark.parametrize('terms', range(1, 13))
+def test_the_dot_of_b_rows_gives_each_row_the_bits_of_its_own_dot(terms):
+    # signed zeros, infinities and NaN among ordinary numbers of wide range, 4000 rows
+    rng = np.random.default_rng(terms)
+    special = np.array([-0.0, 0.0, np.inf, -np.inf, np.nan, 1e308, -1e-320])
+    a = rng.standard_normal((4000, terms)) * np.exp(5.0 * rng.standard_normal((4000, terms)))
+    a = np.where(rng.random(a.shape) < 0.2, rng.choice(special, a.shape), a)
+    b = np.where(rng.random(a.shape) < 0.2, -0.0, rng.standard_normal(a.shape))
+    with np.errstate(all='ignore'):
+        rows, each = dot_rows(a, b), np.array([dot_last(x, y) for x, y in zip(a, b)])
+    assert np.array_equal(rows, each, equal_nan=True)
+    finite = ~np.isnan(each)
+    assert np.array_equal(np.signbit(rows[finite]), np.signbit(each[finite]))

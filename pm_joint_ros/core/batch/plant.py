@@ -161,6 +161,9 @@ class BatchSensor:
         self.noise, self.resolution = fields(models, 'position_noise', 'position_resolution')
         self.delay = np.array([m.measurement_delay for m in models])
         self.size = int(self.delay.max()) + 1
+        # one delay for all: the delayed samples are one row of the ring, else one per run
+        self.one_delay = bool((self.delay == self.delay[0]).all())
+        self.every_quantized = bool((self.resolution > 0.0).all())
         self._rngs = [np.random.default_rng(m.seed) if m.position_noise > 0.0 else None
                       for m in models]
         self.noisy = any(rng is not None for rng in self._rngs)
@@ -185,10 +188,14 @@ class BatchSensor:
                                 position)
         res = self.resolution
         # round() gives an int: its zero has no sign, rint's has (+ 0.0 drops it)
-        position = np.where(res > 0.0, res * (np.rint(position / res) + 0.0), position)
+        quantized = res * (np.rint(position / res) + 0.0)
+        position = quantized if self.every_quantized else np.where(res > 0.0, quantized, position)
         if self.size == 1:
             return position, y2
         self._positions[k % self.size] = position
         self._velocities[k % self.size] = y2
+        if self.one_delay:
+            row = max(k - int(self.delay[0]), 0) % self.size
+            return self._positions[row].copy(), self._velocities[row].copy()
         slot = np.maximum(k - self.delay, 0) % self.size
         return self._positions[slot, self._runs], self._velocities[slot, self._runs]
