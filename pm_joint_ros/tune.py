@@ -170,6 +170,27 @@ def finish(study, trials: Sequence[Any], scores: Sequence[Dict[str, float]]) -> 
         study.tell(trial.number, score['loss'])
 
 
+def drawn_whole(study, trial, space: Dict[str, Any]) -> bool:
+    """Whether a trial left RUNNING has all its gains; if not, it is marked FAIL.
+
+    A kill while a trial's gains were being drawn leaves only some in the study: scored, its
+    loss would be that of other gains than it holds. An enqueued trial (the baseline) is queued
+    again, so that it is still the next one asked.
+    """
+    from optuna.trial import TrialState
+    missing = sorted(set(space) - set(trial.params))
+    if not missing:
+        return True
+    fixed = trial.system_attrs.get('fixed_params')
+    if fixed:
+        study.enqueue_trial(fixed, user_attrs=dict(trial.user_attrs))
+    study.tell(trial.number, state=TrialState.FAIL)
+    print(f"tune: trial {trial.number} was stopped while its gains were drawn (no "
+          f"{', '.join(missing)}): marked FAIL" + (', queued again' if fixed else ''),
+          file=sys.stderr)
+    return False
+
+
 def search(settings: TuneSettings, study, scorer: Scorer, progress: bool = True) -> None:
     """Score the trials a killed run left unfinished, then generations until ``trials`` are done.
 
@@ -178,7 +199,8 @@ def search(settings: TuneSettings, study, scorer: Scorer, progress: bool = True)
     """
     from optuna.trial import TrialState
     space = distributions(settings)
-    unfinished = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
+    unfinished = [t for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
+                  if drawn_whole(study, t, space)]
     if unfinished:
         finish(study, unfinished, scorer.scores(settings, [t.params for t in unfinished]))
     done = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))

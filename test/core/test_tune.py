@@ -159,23 +159,57 @@ def test_a_tune_killed_mid_generation_and_resumed_finishes_every_trial_once(tmp_
                '--no-figures', '--out', str(out)]
     process = subprocess.Popen(command, stderr=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
     deadline = time.monotonic() + 300
-    states = []
+    states, polls = [], []
     while time.monotonic() < deadline and process.poll() is None:
         time.sleep(0.02)
         if (out / 'study.db').exists():
             try:
                 states = _states(out / 'study.db')
-            except Exception:     # the study is being created
+            except Exception as error:     # the study is being created
+                polls.append(type(error).__name__)
                 continue
+            polls.append(f"{states.count('COMPLETE')}/{len(states)}")
             if 'COMPLETE' in states and 'RUNNING' in states:
                 break
     process.send_signal(signal.SIGKILL)
     process.wait()
-    assert 'RUNNING' in states and 1 <= states.count('COMPLETE') < 9, states
+    assert 'RUNNING' in states and 1 <= states.count('COMPLETE') < 9, (states, polls)
     assert subprocess.run(command + ['--resume'], capture_output=True).returncode == 0
     trials = trials_of(out)
-    assert [t['state'] for t in trials] == ['COMPLETE'] * 9
-    assert len({(t['k'], t['alpha']) for t in trials}) == 9      # no trial scored twice
+    complete = [t for t in trials if t['state'] == 'COMPLETE']
+    assert len(complete) == 9 and all(t['k'] and t['alpha'] for t in complete)
+    assert len({(t['k'], t['alpha']) for t in complete}) == 9    # no trial scored twice
+    # the one trial that may fail: caught while its gains were drawn (drawn again after)
+    assert all(not (t['k'] and t['alpha']) for t in trials if t['state'] != 'COMPLETE')
+    assert len(trials) - len(complete) <= 1
+
+
+@pytest.mark.parametrize('baseline', [False, True])
+def test_a_trial_killed_while_its_gains_were_drawn_is_failed_not_scored_and_drawn_again(
+        tmp_path, capsys, baseline):
+    import optuna
+    path = tune_file(tmp_path)
+    out = tmp_path / 'out'
+    assert tune.main([str(path), '--workers', '0', '--no-figures', '--out', str(out)]) == 0
+    study = optuna.load_study(study_name='tune', storage=f"sqlite:///{out / 'study.db'}")
+    if baseline:           # the baseline's gains (trial 0's), enqueued as the tune does
+        study.enqueue_trial(study.trials[0].params, user_attrs={'baseline': True})
+    killed = study.ask()
+    killed.suggest_float('k', 2.0, 20.0)          # of the two gains, only k was written
+    tune_text = path.read_text().replace('trials: 5', 'trials: 6')
+    study.set_user_attr('tune_file', tune_text)
+    path.write_text(tune_text)
+    capsys.readouterr()
+    assert tune.main([str(path), '--workers', '0', '--no-figures', '--out', str(out),
+                      '--resume']) == 0
+    assert f'trial {killed.number} was stopped while its gains were drawn (no alpha)' in \
+        capsys.readouterr().err
+    trials = trials_of(out)
+    assert [t['state'] for t in trials] == ['COMPLETE'] * 5 + ['FAIL', 'COMPLETE']
+    assert all(t['k'] and t['alpha'] for t in trials if t['state'] == 'COMPLETE')
+    # the queued baseline is asked again (trial 0's gains); else CMA-ES draws new ones
+    first, again = ((trials[i]['k'], trials[i]['alpha']) for i in (0, 6))
+    assert (again == first) == baseline
 
 
 @pytest.mark.parametrize('entry, text, words', [
