@@ -25,7 +25,8 @@ generation of candidates at a time, from the centre of the ranges; a generation'
 draws run as batches of the sweep's core on Dask (a LocalCluster, ``--scheduler`` for a cluster,
 ``--workers 0`` in this process). The study lives in DIR/study.db (SQLite; ``optuna-dashboard
 sqlite:///DIR/study.db`` shows it): a tune killed at any moment loses no finished trial, and
-``--resume`` scores the trials it left unfinished, then goes on.
+``--resume`` scores the trials it left unfinished (a trial caught while its gains were being
+written is marked FAIL instead), then goes on.
 
 Writes to DIR ``best.yaml`` (the scenario file with the best gains), ``trials.csv``,
 ``summary.json`` (best gains, the objective per trial, the certification: pass rate on the fresh

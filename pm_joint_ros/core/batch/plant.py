@@ -116,8 +116,7 @@ class BatchNormalizedPlant(BatchFields):
 
 
 class BatchPhysicalPlant:
-    """B ``PhysicalPlant`` (1)-(3): ``pressures``, ``held_input``, ``torque``, ``drive`` and
-    ``held_acceleration`` are theirs."""
+    """B ``PhysicalPlant`` (1)-(3): their pressures, torque, drive and acceleration."""
 
     physical = True
     pressures = PhysicalPlant.pressures
