@@ -113,8 +113,8 @@ def within(limit: float, *row) -> np.ndarray:
     of a run (NaN if any is) stands for all.
     """
     scalars_ok = all(abs(x) < limit for x in row if not isinstance(x, np.ndarray))
-    arrays = [x for x in row if isinstance(x, np.ndarray)]
-    return (np.abs(np.stack(arrays)).max(axis=0) < limit) & scalars_ok
+    magnitudes = np.array([x for x in row if isinstance(x, np.ndarray)])
+    return (np.abs(magnitudes, out=magnitudes).max(axis=0) < limit) & scalars_ok
 
 
 def simulate_batch(setups: Sequence[PlantSetup], controllers: Sequence,
