@@ -17,8 +17,8 @@
 
 Today's scalar ``simulate()`` (a study run) and the floor of one run's step (the paper's law's
 NN products alone), then a sweep of random dead-zones with the default chunking (a batch per
-worker) in this process, on one Dask worker and on a worker per core, per core, with the
-parallel speed-up of a pure-Python loop on the same workers beside it (the machine's ceiling);
+worker) in this process, on one Dask worker and on a worker per core (there also with the
+whole sweeps' 1000 runs), per core, with the parallel speed-up of a pure-Python loop on the same workers beside it (the machine's ceiling);
 then scalar and batched runs side by side on one core for adaptive_inverse and adaptive_nn on
 the normalized and the physical plant; last, the shipped sweeps a tune scores its candidates
 with (NAMED_SWEEPS), whole, on a worker per core, beside one of their runs alone.
@@ -49,6 +49,9 @@ BATCHED_CASES = (('case1_deadzone', 'adaptive_inverse:inverse'),
                  ('physical', 'adaptive_nn:default'))
 # whole sweeps of config/sweeps/, timed on a worker per core: 1000 runs of 20 s each
 NAMED_SWEEPS = ('real_actuator', 'realistic_joint')
+# the random dead-zones again as many runs as the whole sweeps, on a worker per core: a batch
+# of 1000 / cores per worker (the bench's own runs make one of runs / cores)
+LARGE_SWEEP_RUNS = 1000
 
 
 def random_deadzones(scenario: Scenario, runs: int, seconds: float,
@@ -91,10 +94,10 @@ def sweep_report(scenario: Scenario, repeats: int, runs: int, seconds: float,
     The floor: one run's steps per second if a step were only the paper's law's NN products.
     The sweep in this process runs its runs one by one (scalar, chunks of 1) and with the
     default chunking (one batch, B = runs); on the workers with the default chunking (a batch
-    per worker). Beside them, the speed-up of a pure-Python loop (two tasks per core) on the
-    same workers: the machine's ceiling; on the workers of every core the NAMED_SWEEPS whole
-    (``named_sweep``). The clusters are started (and their workers warmed
-    by one run) before the timing.
+    per worker), on those of every core also with LARGE_SWEEP_RUNS runs. Beside them, the
+    speed-up of a pure-Python loop (two tasks per core) on the same workers: the machine's
+    ceiling; on the workers of every core the NAMED_SWEEPS whole (``named_sweep``). The
+    clusters are started (and their workers warmed by one run) before the timing.
     """
     from distributed import Client
     uset = random_deadzones(scenario, runs, seconds)
@@ -126,6 +129,14 @@ def sweep_report(scenario: Scenario, repeats: int, runs: int, seconds: float,
             loop_seconds[workers] = repeat(lambda: timed(lambda: client.gather(client.map(
                 busy_loop, [BUSY_LOOP_ITERATIONS] * (2 * cores), pure=False))), repeats)
             if workers == cores:
+                large = random_deadzones(scenario, LARGE_SWEEP_RUNS // 25 if quick
+                                         else LARGE_SWEEP_RUNS, seconds)
+                large_ids = list(range(large.count))
+                report['large_runs'] = large.count
+                report['large_chunk'] = chunk_size(large, large.count, workers)
+                report['sweep_workers_large'] = repeat(lambda: large.count * steps / timed(
+                    lambda: [r for c in run_dask(large, large_ids, client=client)
+                             for r in c]), repeats)
                 report['named'] = [named_sweep(name, client, cores, quick)
                                    for name in NAMED_SWEEPS]
         finally:
@@ -173,7 +184,9 @@ def table(s: Dict[str, object]) -> List[str]:
             (f"sweep, 1 Dask worker, default chunking (B = {s['chunk_1']})",
              s['sweep_workers_1'], 1),
             (f"sweep, {cores} Dask workers, default chunking (B = {s[f'chunk_{cores}']})",
-             s[f'sweep_workers_{cores}'], cores)]
+             s[f'sweep_workers_{cores}'], cores),
+            (f"the same, {s['large_runs']} runs (B = {s['large_chunk']})",
+             s['sweep_workers_large'], cores)]
     lines = [f"| {s['runs']} runs of {s['seconds_per_run']:g} s, {s['controller']} | "
              'run-steps per s | per core | x scalar |', '|---|---|---|---|']
     lines += [f"| {label} | {spread_text(v)} | {v['median'] / n:.3g} | {v['median'] / one:.2f} |"
