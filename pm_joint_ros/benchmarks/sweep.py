@@ -17,11 +17,12 @@
 
 Today's scalar ``simulate()`` (a study run) and the floor of one run's step (the paper's law's
 NN products alone), then a sweep of random dead-zones with the default chunking (a batch per
-worker) in this process, on one Dask worker and on a worker per core (there also with the
-whole sweeps' 1000 runs), per core, with the parallel speed-up of a pure-Python loop on the same workers beside it (the machine's ceiling);
-then scalar and batched runs side by side on one core for adaptive_inverse and adaptive_nn on
-the normalized and the physical plant; last, the shipped sweeps a tune scores its candidates
-with (NAMED_SWEEPS), whole, on a worker per core, beside one of their runs alone.
+worker) in this process, on one Dask worker and on a worker per core (there also with the whole
+sweeps' 1000 runs), per core, with the parallel speed-up of a pure-Python loop on the same
+workers beside it (the machine's ceiling); then scalar and batched runs side by side on one
+core for adaptive_inverse and adaptive_nn on the normalized and the physical plant; last, the
+shipped sweeps a tune scores its candidates with (NAMED_SWEEPS), whole, on a worker per core,
+beside one of their runs alone.
 """
 from __future__ import annotations
 
