@@ -13,15 +13,18 @@
 # limitations under the License.
 
 """tune: the scores, the bound, one result on any backend, a killed tune resumed, bad files."""
+import contextlib
 import csv
 import json
 import math
 import os
 import signal
+import sqlite3
 import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import List
 
 import pytest
 
@@ -142,38 +145,44 @@ def test_one_and_two_workers_give_the_same_trials_and_best_gains(tmp_path):
     assert best[0] == best[1]
 
 
-def _states(db: Path):
-    import optuna
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.load_study(study_name='tune', storage=f'sqlite:///{db}')
-    return [t.state.name for t in study.get_trials(deepcopy=False)]
+def _states_kill_mid_generation(db: Path, process: subprocess.Popen) -> List[str]:
+    """SIGKILL the tune at the first state with a complete trial and a running one; its states.
+
+    Each look holds the database's exclusive lock, so the tune cannot write while the test
+    reads and kills: what is read is what the kill leaves. Between looks the tune may write (a
+    few transactions at most); a generation's scoring writes nothing, so no state with a
+    running trial beside a complete one goes unseen, whatever the machine's speed.
+    """
+    deadline = time.monotonic() + 300
+    while not db.exists() and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.002)
+    with contextlib.closing(sqlite3.connect(db, timeout=60, isolation_level=None)) as conn:
+        while process.poll() is None and time.monotonic() < deadline:
+            conn.execute('BEGIN EXCLUSIVE')
+            try:
+                states = [s for (s,) in conn.execute('SELECT state FROM trials ORDER BY number')]
+            except sqlite3.OperationalError:      # no tables yet: the study is being created
+                states = []
+            if 'COMPLETE' in states and 'RUNNING' in states:
+                process.send_signal(signal.SIGKILL)
+                process.wait()
+                conn.execute('ROLLBACK')
+                return states
+            conn.execute('ROLLBACK')
+            time.sleep(0.002)
+    process.kill()
+    return []
 
 
 def test_a_tune_killed_mid_generation_and_resumed_finishes_every_trial_once(tmp_path):
-    # 9 trials x 12 draws of 10 s: about a million run-steps, long enough to be caught running
-    # between two of the polls below on a fast day (of 1 s, the whole tune took 0.15 s)
     text = TUNE.replace('trials: 5', 'trials: 9').replace('draws: 3', 'draws: 12')
-    path = tune_file(tmp_path, text, SWEEP.replace('duration: 1.0', 'duration: 10.0'))
+    path = tune_file(tmp_path, text)
     out = tmp_path / 'killed'
     command = [sys.executable, '-m', 'pm_joint_ros.tune', str(path), '--workers', '0',
                '--no-figures', '--out', str(out)]
     process = subprocess.Popen(command, stderr=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
-    deadline = time.monotonic() + 300
-    states, polls = [], []
-    while time.monotonic() < deadline and process.poll() is None:
-        time.sleep(0.02)
-        if (out / 'study.db').exists():
-            try:
-                states = _states(out / 'study.db')
-            except Exception as error:     # the study is being created
-                polls.append(type(error).__name__)
-                continue
-            polls.append(f"{states.count('COMPLETE')}/{len(states)}")
-            if 'COMPLETE' in states and 'RUNNING' in states:
-                break
-    process.send_signal(signal.SIGKILL)
-    process.wait()
-    assert 'RUNNING' in states and 1 <= states.count('COMPLETE') < 9, (states, polls)
+    states = _states_kill_mid_generation(out / 'study.db', process)
+    assert 'RUNNING' in states and 1 <= states.count('COMPLETE') < 9, states
     assert subprocess.run(command + ['--resume'], capture_output=True).returncode == 0
     trials = trials_of(out)
     complete = [t for t in trials if t['state'] == 'COMPLETE']
