@@ -171,17 +171,13 @@ def finish(study, trials: Sequence[Any], scores: Sequence[Dict[str, float]]) -> 
         study.tell(trial.number, score['loss'])
 
 
-def drawn_whole(study, trial, space: Dict[str, Any]) -> bool:
-    """Whether a trial left RUNNING has all its gains; if not, it is marked FAIL.
+def fail_half_drawn(study, trial, missing: Sequence[str]) -> None:
+    """Mark FAIL a trial a kill caught while its gains were drawn (``missing`` not written).
 
-    A kill while a trial's gains were being drawn leaves only some in the study: scored, its
-    loss would be that of other gains than it holds. An enqueued trial (the baseline) is queued
-    again, so that it is still the next one asked.
+    Scored, its loss would be that of other gains than it holds. An enqueued trial (the
+    baseline) is queued again, so that it is still the next one asked.
     """
     from optuna.trial import TrialState
-    missing = sorted(set(space) - set(trial.params))
-    if not missing:
-        return True
     fixed = trial.system_attrs.get('fixed_params')
     if fixed:
         study.enqueue_trial(fixed, user_attrs=dict(trial.user_attrs))
@@ -189,7 +185,6 @@ def drawn_whole(study, trial, space: Dict[str, Any]) -> bool:
     print(f"tune: trial {trial.number} was stopped while its gains were drawn (no "
           f"{', '.join(missing)}): marked FAIL" + (', queued again' if fixed else ''),
           file=sys.stderr)
-    return False
 
 
 def search(settings: TuneSettings, study, scorer: Scorer, progress: bool = True) -> None:
@@ -200,8 +195,13 @@ def search(settings: TuneSettings, study, scorer: Scorer, progress: bool = True)
     """
     from optuna.trial import TrialState
     space = distributions(settings)
-    unfinished = [t for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
-                  if drawn_whole(study, t, space)]
+    unfinished = []
+    for trial in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+        missing = sorted(set(space) - set(trial.params))
+        if missing:
+            fail_half_drawn(study, trial, missing)
+        else:
+            unfinished.append(trial)
     if unfinished:
         finish(study, unfinished, scorer.scores(settings, [t.params for t in unfinished]))
     done = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))

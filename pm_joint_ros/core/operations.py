@@ -61,10 +61,11 @@ def dot_last(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def dot_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``dot_last`` of B rows, the same bits: numpy sums fewer than 8 terms as 0.0 + x_1 + x_2...
+    """``dot_last`` of each of B rows, its bits; fewer than 8 terms summed down the columns.
 
-    in order (its pairwise sum starts at 8), which down the columns is a few additions over B
-    instead of a reduction that loops over the B rows (3x faster for B = 500 and 4 terms).
+    numpy sums fewer than 8 terms as 0.0 + x_1 + x_2 + ... in order (its pairwise sum starts at
+    8): down the columns that is a few additions over B instead of a reduction that loops over
+    the B rows (3x faster for B = 500 and 4 terms).
     """
     terms = a * b
     if terms.shape[-1] >= 8:
