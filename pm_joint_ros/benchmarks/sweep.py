@@ -64,6 +64,12 @@ def random_deadzones(scenario: Scenario, runs: int, seconds: float,
                           tuple(Distribution(n, 'uniform', r) for n, r in ranges))
 
 
+def seconds_on(uset: UncertaintySet, client) -> float:
+    """Wall seconds of every run of ``uset`` on ``client``, their rows gathered."""
+    ids = list(range(uset.count))
+    return timed(lambda: [r for c in run_dask(uset, ids, client=client) for r in c])
+
+
 def batched_rows(repeats: int, runs: int, seconds: float) -> List[Dict[str, object]]:
     """Run-steps per second of a sweep's runs one at a time and as one batch, per case.
 
@@ -125,19 +131,17 @@ def sweep_report(scenario: Scenario, repeats: int, runs: int, seconds: float,
             client.gather(client.map(run_chunk, [uset] * workers, [[0]] * workers, pure=False))
             report[f'cluster_start_s_{workers}'] = time.perf_counter() - started
             report[f'chunk_{workers}'] = chunk_size(uset, runs, workers)
-            report[f'sweep_workers_{workers}'] = repeat(lambda: runs * steps / timed(
-                lambda: [r for c in run_dask(uset, ids, client=client) for r in c]), repeats)
+            report[f'sweep_workers_{workers}'] = repeat(
+                lambda: runs * steps / seconds_on(uset, client), repeats)
             loop_seconds[workers] = repeat(lambda: timed(lambda: client.gather(client.map(
                 busy_loop, [BUSY_LOOP_ITERATIONS] * (2 * cores), pure=False))), repeats)
             if workers == cores:
                 large = random_deadzones(scenario, LARGE_SWEEP_RUNS // 25 if quick
                                          else LARGE_SWEEP_RUNS, seconds)
-                large_ids = list(range(large.count))
                 report['large_runs'] = large.count
                 report['large_chunk'] = chunk_size(large, large.count, workers)
-                report['sweep_workers_large'] = repeat(lambda: large.count * steps / timed(
-                    lambda: [r for c in run_dask(large, large_ids, client=client)
-                             for r in c]), repeats)
+                report['sweep_workers_large'] = repeat(
+                    lambda: large.count * steps / seconds_on(large, client), repeats)
                 report['named'] = [named_sweep(name, client, cores, quick)
                                    for name in NAMED_SWEEPS]
         finally:
@@ -161,8 +165,7 @@ def named_sweep(name: str, client, cores: int, quick: bool) -> Dict[str, object]
     if quick:
         uset = dataclasses.replace(uset, count=40, duration=2.0)
     steps = int(round(uset.duration * uset.scenario.control_rate))
-    ids = list(range(uset.count))
-    seconds = timed(lambda: [r for c in run_dask(uset, ids, client=client) for r in c])
+    seconds = seconds_on(uset, client)
     return {'sweep': name, 'runs': uset.count, 'seconds_per_run': uset.duration,
             'controller': uset.controller, 'scenario': uset.scenario.name, 'workers': cores,
             'wall_s': seconds, 'per_core': uset.count * steps / seconds / cores,

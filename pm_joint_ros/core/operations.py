@@ -67,9 +67,9 @@ def dot_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     8): down the columns that is a few additions over B instead of a reduction that loops over
     the B rows (3x faster for B = 500 and 4 terms).
     """
+    if a.shape[-1] >= 8:
+        return dot_last(a, b)
     terms = a * b
-    if terms.shape[-1] >= 8:
-        return np.add.reduce(terms, axis=-1)
     total = 0.0 + terms[..., 0]
     for j in range(1, terms.shape[-1]):
         total += terms[..., j]
